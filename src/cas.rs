@@ -1,0 +1,144 @@
+//! The one place that talks to Symbolica: conversion between [`Expr`] and Symbolica
+//! atoms, differentiation, substitution and expansion.
+//!
+//! Every other stage works through these functions, so the derivation reads in the
+//! notes' vocabulary and the computer algebra stays replaceable.
+
+use symbolica::atom::{Atom, AtomCore, AtomView, Symbol};
+use symbolica::coefficient::CoefficientView;
+use symbolica::id::Replacement;
+use symbolica::symbol;
+
+use crate::expr::Expr;
+
+/// The Symbolica symbol of a model name.
+pub fn symbol(name: &str) -> Symbol {
+    symbol!(name)
+}
+
+/// The atom of a model name.
+pub fn var(name: &str) -> Atom {
+    Atom::var(symbol(name))
+}
+
+/// The rational number `n/d` as an atom.
+pub fn num(n: i128, d: i128) -> Atom {
+    Atom::num(&(n, d))
+}
+
+/// Converts an expression tree into an atom (normalising it).
+pub fn to_atom(e: &Expr) -> Atom {
+    match e {
+        Expr::Num(n, d) => num(*n, *d),
+        Expr::Sym(s) => var(s),
+        Expr::Add(xs) => xs.iter().fold(Atom::new(), |acc, x| acc + to_atom(x)),
+        Expr::Mul(xs) => xs.iter().fold(Atom::num(1), |acc, x| acc * to_atom(x)),
+        Expr::Pow(b, x) => to_atom(b).pow(to_atom(x)),
+        Expr::Fun(f, xs) => {
+            let arg = to_atom(&xs[0]);
+            match f.as_str() {
+                "sin" => arg.sin(),
+                "cos" => arg.cos(),
+                "exp" => arg.exp(),
+                "log" => arg.log(),
+                // tan is carried as sin/cos so that differentiation needs no rule of its own.
+                _ => arg.sin() / arg.cos(),
+            }
+        }
+    }
+}
+
+/// Why an atom has no [`Expr`] form.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Unrepresentable(pub String);
+
+/// Converts an atom into the printer tree, keeping the [`Expr`] invariants.
+pub fn to_expr(a: &Atom) -> Expr {
+    view_to_expr(a.as_view())
+}
+
+fn view_to_expr(v: AtomView<'_>) -> Expr {
+    match v {
+        AtomView::Num(n) => match n.get_coeff_view() {
+            CoefficientView::Natural(p, q, _, _) => Expr::Num(p as i128, q as i128),
+            other => Expr::Sym(format!("<number {other:?}>")),
+        },
+        AtomView::Var(x) => Expr::Sym(x.get_symbol().get_stripped_name().to_string()),
+        AtomView::Fun(f) => {
+            let name = f.get_symbol().get_stripped_name().to_string();
+            Expr::Fun(name, f.iter().map(view_to_expr).collect())
+        }
+        AtomView::Pow(p) => {
+            let (b, e) = p.get_base_exp();
+            Expr::Pow(Box::new(view_to_expr(b)), Box::new(view_to_expr(e)))
+        }
+        AtomView::Mul(m) => {
+            let mut fs: Vec<Expr> = m.iter().map(view_to_expr).collect();
+            // The numeric factor first.
+            if let Some(i) = fs.iter().position(|f| matches!(f, Expr::Num(..))) {
+                let c = fs.remove(i);
+                fs.insert(0, c);
+            }
+            Expr::Mul(fs)
+        }
+        AtomView::Add(s) => Expr::Add(s.iter().map(view_to_expr).collect()),
+    }
+}
+
+/// ∂a/∂x for a model symbol x.
+pub fn d(a: &Atom, x: &str) -> Atom {
+    a.derivative(symbol(x))
+}
+
+/// Substitutes symbols by atoms, all at once.
+pub fn subs(a: &Atom, pairs: &[(String, Atom)]) -> Atom {
+    if pairs.is_empty() {
+        return a.clone();
+    }
+    let reps: Vec<Replacement> = pairs.iter().map(|(s, v)| Replacement::new(var(s).to_pattern(), v.clone())).collect();
+    a.replace_multiple(&reps)
+}
+
+/// Multiplies out products and integer powers of sums.
+pub fn expand(a: &Atom) -> Atom {
+    a.expand()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::parser::parse;
+
+    fn roundtrip(s: &str) -> Expr {
+        to_expr(&to_atom(&parse(s).unwrap()))
+    }
+
+    #[test]
+    fn rationals_and_symbols_survive() {
+        assert_eq!(roundtrip("1/2"), Expr::Num(1, 2));
+        assert_eq!(roundtrip("-0.25"), Expr::Num(-1, 4));
+        assert_eq!(roundtrip("phi1"), Expr::sym("phi1"));
+    }
+
+    #[test]
+    fn derivative_of_sin() {
+        let a = to_atom(&parse("sin(2*x)").unwrap());
+        let da = to_expr(&d(&a, "x"));
+        let expect = to_expr(&to_atom(&parse("2*cos(2*x)").unwrap()));
+        assert_eq!(da, expect);
+    }
+
+    #[test]
+    fn builtin_constant_names_are_plain_symbols() {
+        // A parameter called `pi` or `e` is the model's symbol, not Symbolica's constant.
+        let a = to_atom(&parse("pi*e").unwrap());
+        assert_eq!(d(&a, "pi"), var("e"));
+    }
+
+    #[test]
+    fn substitution() {
+        let a = to_atom(&parse("x^2 + y").unwrap());
+        let b = subs(&a, &[("x".into(), num(3, 1)), ("y".into(), var("z"))]);
+        assert_eq!(to_expr(&b), to_expr(&to_atom(&parse("9 + z").unwrap())));
+    }
+}

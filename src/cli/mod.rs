@@ -1,0 +1,43 @@
+//! Command-line interface: one file per subcommand, each returning an exit status.
+//! Data goes to files (`-o`), messages to stderr; exit 1 for model errors, 2 for usage.
+
+mod check;
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+/// Symbolic equations of motion from a JSON mechanism model (format eomgen/1).
+#[derive(Parser)]
+#[command(name = "eomgen", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Validate a model and print a short summary of it.
+    Check(check::Args),
+}
+
+/// Parses the command line and runs the subcommand.
+pub fn run() -> ExitCode {
+    let cli = match Cli::try_parse() {
+        Ok(c) => c,
+        Err(e) => {
+            let code = if e.use_stderr() { 2 } else { 0 };
+            let _ = e.print();
+            return ExitCode::from(code);
+        }
+    };
+    match cli.command {
+        Command::Check(a) => check::run(&a),
+    }
+}
+
+/// Prints an error (with its hint lines) to stderr and gives exit status 1.
+pub fn fail(message: &dyn std::fmt::Display) -> ExitCode {
+    eprintln!("error: {message}");
+    ExitCode::from(1)
+}

@@ -1,0 +1,4 @@
+//! Emitters: JSON, Rust and LaTeX, each with an expression printer over [`crate::expr::Expr`].
+
+pub mod latex_expr;
+pub mod rust_expr;

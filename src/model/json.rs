@@ -1,0 +1,161 @@
+//! A JSON document tree that keeps key order and rejects duplicate keys.
+//!
+//! `serde_json::Value` silently keeps the last of two equal keys and (without a
+//! feature) loses the order of object members; the model format needs both: duplicate
+//! keys are errors and `definitions` are taken in file order.
+
+use std::fmt;
+
+use serde::de::{self, Deserialize, Deserializer, MapAccess, SeqAccess, Visitor};
+
+/// A parsed JSON value.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Json {
+    /// `null`
+    Null,
+    /// `true` or `false`
+    Bool(bool),
+    /// A finite number.
+    Number(f64),
+    /// A string.
+    String(String),
+    /// An array.
+    Array(Vec<Json>),
+    /// An object, members in file order.
+    Object(Vec<(String, Json)>),
+}
+
+impl Json {
+    /// The JSON type name used in error messages.
+    pub fn type_name(&self) -> &'static str {
+        match self {
+            Json::Null => "null",
+            Json::Bool(_) => "a boolean",
+            Json::Number(_) => "a number",
+            Json::String(_) => "a string",
+            Json::Array(_) => "an array",
+            Json::Object(_) => "an object",
+        }
+    }
+}
+
+/// A syntax error in the JSON text, with its position.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct SyntaxError {
+    /// 1-based line.
+    pub line: usize,
+    /// 1-based column.
+    pub column: usize,
+    /// What is wrong.
+    pub message: String,
+}
+
+/// Parses a JSON text; duplicate keys, `NaN`, `Infinity` and numbers that overflow are errors.
+pub fn parse(text: &str) -> Result<Json, SyntaxError> {
+    let mut de = serde_json::Deserializer::from_str(text);
+    let value = Json::deserialize(&mut de).and_then(|v| de.end().map(|()| v));
+    value.map_err(|e| SyntaxError { line: e.line(), column: e.column(), message: strip_position(&e.to_string()) })
+}
+
+/// serde_json appends " at line L column C"; the position is reported separately.
+fn strip_position(message: &str) -> String {
+    match message.rfind(" at line ") {
+        Some(i) => message[..i].to_string(),
+        None => message.to_string(),
+    }
+}
+
+impl<'de> Deserialize<'de> for Json {
+    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Json, D::Error> {
+        deserializer.deserialize_any(JsonVisitor)
+    }
+}
+
+struct JsonVisitor;
+
+impl<'de> Visitor<'de> for JsonVisitor {
+    type Value = Json;
+
+    fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+        f.write_str("a JSON value")
+    }
+
+    fn visit_unit<E>(self) -> Result<Json, E> {
+        Ok(Json::Null)
+    }
+
+    fn visit_bool<E>(self, b: bool) -> Result<Json, E> {
+        Ok(Json::Bool(b))
+    }
+
+    fn visit_i64<E>(self, n: i64) -> Result<Json, E> {
+        Ok(Json::Number(n as f64))
+    }
+
+    fn visit_u64<E>(self, n: u64) -> Result<Json, E> {
+        Ok(Json::Number(n as f64))
+    }
+
+    fn visit_f64<E: de::Error>(self, x: f64) -> Result<Json, E> {
+        if x.is_finite() {
+            Ok(Json::Number(x))
+        } else {
+            Err(E::custom("number out of range"))
+        }
+    }
+
+    fn visit_str<E>(self, s: &str) -> Result<Json, E> {
+        Ok(Json::String(s.to_string()))
+    }
+
+    fn visit_string<E>(self, s: String) -> Result<Json, E> {
+        Ok(Json::String(s))
+    }
+
+    fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<Json, A::Error> {
+        let mut items = Vec::new();
+        while let Some(item) = seq.next_element()? {
+            items.push(item);
+        }
+        Ok(Json::Array(items))
+    }
+
+    fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<Json, A::Error> {
+        let mut members: Vec<(String, Json)> = Vec::new();
+        while let Some(key) = map.next_key::<String>()? {
+            if members.iter().any(|(k, _)| *k == key) {
+                return Err(de::Error::custom(format!("duplicate key `{key}`")));
+            }
+            let value = map.next_value()?;
+            members.push((key, value));
+        }
+        Ok(Json::Object(members))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn keeps_member_order() {
+        let j = parse(r#"{"b": 1, "a": [true, null, "x"]}"#).unwrap();
+        let Json::Object(m) = j else { panic!() };
+        assert_eq!(m[0].0, "b");
+        assert_eq!(m[1].1, Json::Array(vec![Json::Bool(true), Json::Null, Json::String("x".into())]));
+    }
+
+    #[test]
+    fn duplicate_key_is_an_error_with_position() {
+        let e = parse("{\n  \"a\": 1,\n  \"a\": 2\n}").unwrap_err();
+        assert_eq!(e.message, "duplicate key `a`");
+        assert_eq!(e.line, 3);
+    }
+
+    #[test]
+    fn overflow_and_nan_are_errors() {
+        assert_eq!(parse("[1e400]").unwrap_err().message, "number out of range");
+        assert!(parse("[NaN]").is_err());
+        assert!(parse("[Infinity]").is_err());
+    }
+}

@@ -1,0 +1,254 @@
+//! The model file (`eomgen/1`, MODEL_FORMAT.md): reading, validation and resolution.
+//!
+//! [`load`] reads a file, [`from_str`] a text. Every problem of a model is collected
+//! and reported together, each with the JSON path of its field. The validated
+//! [`Model`] has every definition substituted, every frame resolved (parents before
+//! children) and every inertia shape turned into a tensor (formulary Table 6).
+
+mod build;
+pub mod inertia;
+pub mod json;
+pub mod problem;
+pub mod read;
+pub mod symbols;
+
+use std::fmt;
+use std::path::{Path, PathBuf};
+
+pub use problem::Problem;
+
+use crate::expr::Expr;
+
+/// A vector of three expressions in inertial (or stated) components.
+pub type Vec3 = [Expr; 3];
+
+/// A validated model.
+#[derive(Clone, Debug)]
+pub struct Model {
+    /// Identifier naming generated modules and functions.
+    pub name: String,
+    /// Free text, carried into outputs.
+    pub description: String,
+    /// The time symbol.
+    pub time: String,
+    /// Generalized coordinates q₁…q_f.
+    pub coordinates: Vec<String>,
+    /// Parameters with their default values, in file order.
+    pub parameters: Vec<(String, f64)>,
+    /// External inputs u.
+    pub inputs: Vec<String>,
+    /// Body-fixed frames, parents before children.
+    pub frames: Vec<Frame>,
+    /// Particles and rigid bodies.
+    pub bodies: Vec<Body>,
+    /// Gravitational acceleration, inertial components.
+    pub gravity: Option<Vec3>,
+    /// Further potential energy terms.
+    pub potential: Vec<Expr>,
+    /// Rayleigh dissipation terms.
+    pub dissipation: Vec<Expr>,
+    /// Applied forces.
+    pub forces: Vec<Force>,
+    /// Applied moments.
+    pub moments: Vec<Moment>,
+    /// Terms added directly to Q, one per coordinate.
+    pub generalized_forces: Option<Vec<Expr>>,
+    /// The linearization reference.
+    pub linearize: Option<Linearize>,
+    /// Measured outputs y, in file order.
+    pub outputs: Vec<(String, Expr)>,
+    /// LaTeX spellings of names (optional field `latex`).
+    pub latex: Vec<(String, String)>,
+}
+
+impl Model {
+    /// The number of degrees of freedom f.
+    pub fn dof(&self) -> usize {
+        self.coordinates.len()
+    }
+
+    /// The velocity symbol of a coordinate.
+    pub fn velocity(q: &str) -> String {
+        format!("{q}_dot")
+    }
+
+    /// The acceleration symbol of a coordinate.
+    pub fn acceleration(q: &str) -> String {
+        format!("{q}_ddot")
+    }
+}
+
+/// A coordinate axis.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Axis {
+    /// x
+    X,
+    /// y
+    Y,
+    /// z
+    Z,
+}
+
+impl Axis {
+    /// 0, 1, 2.
+    pub fn index(self) -> usize {
+        self as usize
+    }
+
+    /// From 0, 1, 2.
+    pub fn from_index(i: usize) -> Axis {
+        [Axis::X, Axis::Y, Axis::Z][i]
+    }
+}
+
+/// How a frame's orientation relative to its parent is given.
+#[derive(Clone, Debug)]
+pub enum Orientation {
+    /// Successive elementary rotations (axis, angle) about the axes of the frame produced
+    /// by the previous rotation.
+    Rotations {
+        /// The sequence.
+        steps: Vec<(Axis, Expr)>,
+        /// Use the small-angle matrix I + φ̃ (notes 2.49).
+        small_angles: bool,
+    },
+    /// A_PK (or A_IK without a parent) given directly, rows of columns.
+    Matrix([[Expr; 3]; 3]),
+}
+
+/// A body-fixed frame.
+#[derive(Clone, Debug)]
+pub struct Frame {
+    /// Its name.
+    pub name: String,
+    /// Index of the parent frame in [`Model::frames`]; `None` is the inertial frame.
+    pub parent: Option<usize>,
+    /// Its orientation relative to the parent.
+    pub orientation: Orientation,
+}
+
+/// A particle or rigid body.
+#[derive(Clone, Debug)]
+pub struct Body {
+    /// Unique name.
+    pub name: String,
+    /// Mass.
+    pub mass: Expr,
+    /// Inertial position of the centre of mass S.
+    pub position: Vec3,
+    /// Index of its frame in [`Model::frames`].
+    pub frame: Option<usize>,
+    /// Inertia tensor about S in body components (rigid bodies only).
+    pub inertia: Option<[[Expr; 3]; 3]>,
+}
+
+/// Where a force acts.
+#[derive(Clone, Debug)]
+pub enum Application {
+    /// At the centre of mass of a body (index into [`Model::bodies`]).
+    Body(usize),
+    /// At a point given by its inertial position.
+    Point(Vec3),
+}
+
+/// An applied force, inertial components.
+#[derive(Clone, Debug)]
+pub struct Force {
+    /// The force vector.
+    pub force: Vec3,
+    /// Its point of application.
+    pub at: Application,
+}
+
+/// An applied moment on a rigid body.
+#[derive(Clone, Debug)]
+pub struct Moment {
+    /// The moment vector.
+    pub moment: Vec3,
+    /// The body it acts on.
+    pub body: usize,
+    /// Whether the components are body-frame (`"body"`) rather than inertial.
+    pub body_components: bool,
+}
+
+/// The linearization reference: one expression per coordinate and per input.
+#[derive(Clone, Debug)]
+pub struct Linearize {
+    /// q_r(t), in coordinate order.
+    pub point: Vec<Expr>,
+    /// u_r(t), in input order (0 where not given).
+    pub inputs: Vec<Expr>,
+}
+
+/// Why a model could not be loaded.
+#[derive(Debug)]
+pub enum LoadError {
+    /// The file could not be read.
+    Read {
+        /// The file.
+        path: PathBuf,
+        /// The operating system's reason.
+        source: std::io::Error,
+    },
+    /// The text is not valid JSON.
+    Syntax {
+        /// The file (or `<input>`).
+        path: PathBuf,
+        /// Position and message.
+        error: json::SyntaxError,
+    },
+    /// The JSON is not a valid model; every problem found.
+    Invalid {
+        /// The file (or `<input>`).
+        path: PathBuf,
+        /// All problems, in file order.
+        problems: Vec<Problem>,
+    },
+}
+
+impl fmt::Display for LoadError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            LoadError::Read { path, source } => write!(f, "cannot read `{}`: {source}", path.display()),
+            LoadError::Syntax { path, error } => write!(
+                f,
+                "`{}` is not valid JSON: {} at line {} column {}",
+                path.display(),
+                error.message,
+                error.line,
+                error.column
+            ),
+            LoadError::Invalid { path, problems } => {
+                let n = problems.len();
+                write!(
+                    f,
+                    "`{}` is not a valid eomgen/1 model ({n} problem{}):",
+                    path.display(),
+                    if n == 1 { "" } else { "s" }
+                )?;
+                for p in problems {
+                    write!(f, "\n- {}", p.to_string().replace('\n', "\n "))?;
+                }
+                Ok(())
+            }
+        }
+    }
+}
+
+impl std::error::Error for LoadError {}
+
+/// Reads and validates a model file.
+pub fn load(path: &Path) -> Result<Model, LoadError> {
+    let text = std::fs::read_to_string(path).map_err(|source| LoadError::Read { path: path.to_path_buf(), source })?;
+    from_str_at(&text, path)
+}
+
+/// Validates a model given as text.
+pub fn from_str(text: &str) -> Result<Model, LoadError> {
+    from_str_at(text, Path::new("<input>"))
+}
+
+fn from_str_at(text: &str, path: &Path) -> Result<Model, LoadError> {
+    let j = json::parse(text).map_err(|error| LoadError::Syntax { path: path.to_path_buf(), error })?;
+    build::build(&j).map_err(|problems| LoadError::Invalid { path: path.to_path_buf(), problems })
+}
