@@ -63,6 +63,7 @@ fn view_to_expr(v: AtomView<'_>) -> Expr {
             CoefficientView::Natural(p, q, _, _) => Expr::Num(p as i128, q as i128),
             other => Expr::Sym(format!("<number {other:?}>")),
         },
+        AtomView::Var(x) if x.get_symbol() == Symbol::E => Expr::Fun("exp".into(), vec![Expr::int(1)]),
         AtomView::Var(x) => Expr::Sym(x.get_symbol().get_stripped_name().to_string()),
         AtomView::Fun(f) => {
             let name = f.get_symbol().get_stripped_name().to_string();
@@ -70,6 +71,9 @@ fn view_to_expr(v: AtomView<'_>) -> Expr {
         }
         AtomView::Pow(p) => {
             let (b, e) = p.get_base_exp();
+            if matches!(b, AtomView::Var(x) if x.get_symbol() == Symbol::E) {
+                return Expr::Fun("exp".into(), vec![view_to_expr(e)]);
+            }
             Expr::Pow(Box::new(view_to_expr(b)), Box::new(view_to_expr(e)))
         }
         AtomView::Mul(m) => {
@@ -97,6 +101,16 @@ pub fn subs(a: &Atom, pairs: &[(String, Atom)]) -> Atom {
     }
     let reps: Vec<Replacement> = pairs.iter().map(|(s, v)| Replacement::new(var(s).to_pattern(), v.clone())).collect();
     a.replace_multiple(&reps)
+}
+
+/// sin(a).
+pub fn sin(a: &Atom) -> Atom {
+    a.sin()
+}
+
+/// cos(a).
+pub fn cos(a: &Atom) -> Atom {
+    a.cos()
 }
 
 /// Multiplies out products and integer powers of sums.

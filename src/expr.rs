@@ -54,3 +54,34 @@ impl Expr {
         }
     }
 }
+
+impl Expr {
+    /// Evaluates numerically; `env` gives each symbol's value (`None`: unknown symbol).
+    pub fn eval(&self, env: &dyn Fn(&str) -> Option<f64>) -> Result<f64, String> {
+        Ok(match self {
+            Expr::Num(n, d) => *n as f64 / *d as f64,
+            Expr::Sym(s) => env(s).ok_or_else(|| format!("no value for `{s}`"))?,
+            Expr::Add(xs) => xs.iter().map(|x| x.eval(env)).sum::<Result<f64, String>>()?,
+            Expr::Mul(xs) => xs.iter().map(|x| x.eval(env)).product::<Result<f64, String>>()?,
+            Expr::Pow(b, e) => {
+                let base = b.eval(env)?;
+                match **e {
+                    Expr::Num(n, 1) if n.abs() < i32::MAX as i128 => base.powi(n as i32),
+                    Expr::Num(1, 2) => base.sqrt(),
+                    _ => base.powf(e.eval(env)?),
+                }
+            }
+            Expr::Fun(f, xs) => {
+                let x = xs[0].eval(env)?;
+                match f.as_str() {
+                    "sin" => x.sin(),
+                    "cos" => x.cos(),
+                    "tan" => x.tan(),
+                    "exp" => x.exp(),
+                    "log" => x.ln(),
+                    other => return Err(format!("unknown function `{other}`")),
+                }
+            }
+        })
+    }
+}

@@ -6,6 +6,9 @@
 
 pub mod cas;
 pub mod emit;
+pub mod eval;
 pub mod expr;
+pub mod kinematics;
 pub mod model;
 pub mod parser;
+pub mod simplify;

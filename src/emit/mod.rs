@@ -1,4 +1,5 @@
 //! Emitters: JSON, Rust and LaTeX, each with an expression printer over [`crate::expr::Expr`].
 
+pub mod json_expr;
 pub mod latex_expr;
 pub mod rust_expr;

@@ -1,0 +1,193 @@
+//! The printer for the model's own expression syntax (used in JSON output and
+//! messages): every string it writes parses back with [`crate::parser::parse`] to the
+//! same value.
+//!
+//! Conventions: the numeric coefficient first (`2*m*l`), quotients as one fraction
+//! (`m*l^2/2`, `-3*a/(4*b)`), `sqrt(x)` for `x^(1/2)`, `exp(x)` not `𝑒^x`, negative
+//! terms as ` - `, parentheses only where precedence needs them.
+
+use crate::expr::Expr;
+
+/// Prints an expression in the model syntax.
+pub fn print(e: &Expr) -> String {
+    match e {
+        Expr::Num(n, 1) => n.to_string(),
+        Expr::Num(n, d) => format!("{n}/{d}"),
+        Expr::Sym(s) => s.clone(),
+        Expr::Add(ts) => sum(ts),
+        Expr::Mul(fs) => product(fs),
+        Expr::Pow(..) => power(e),
+        Expr::Fun(f, xs) => format!("{f}({})", xs.iter().map(print).collect::<Vec<_>>().join(", ")),
+    }
+}
+
+fn sum(ts: &[Expr]) -> String {
+    let mut out = String::new();
+    for (i, t) in ts.iter().enumerate() {
+        if t.is_negative() {
+            out.push_str(if i == 0 { "-" } else { " - " });
+            out.push_str(&print(&negate(t)));
+        } else {
+            if i > 0 {
+                out.push_str(" + ");
+            }
+            out.push_str(&print(t));
+        }
+    }
+    out
+}
+
+/// −t for a term that [`Expr::is_negative`].
+fn negate(t: &Expr) -> Expr {
+    match t {
+        Expr::Num(n, d) => Expr::Num(-n, *d),
+        Expr::Mul(fs) => {
+            let Expr::Num(n, d) = fs[0] else { return t.clone() };
+            let mut rest = fs[1..].to_vec();
+            if (n, d) != (-1, 1) {
+                rest.insert(0, Expr::Num(-n, d));
+            }
+            if rest.len() == 1 {
+                rest.pop().unwrap()
+            } else {
+                Expr::Mul(rest)
+            }
+        }
+        _ => t.clone(),
+    }
+}
+
+/// Splits a product into (sign, numerator factors, denominator factors), the rational
+/// coefficient's parts included as numbers.
+pub fn fraction(fs: &[Expr]) -> (bool, Vec<Expr>, Vec<Expr>) {
+    let mut negative = false;
+    let (mut num, mut den) = (Vec::new(), Vec::new());
+    for f in fs {
+        match f {
+            Expr::Num(n, d) => {
+                negative = *n < 0;
+                if n.abs() != 1 {
+                    num.push(Expr::Num(n.abs(), 1));
+                }
+                if *d != 1 {
+                    den.push(Expr::Num(*d, 1));
+                }
+            }
+            Expr::Pow(b, e) => match **e {
+                Expr::Num(k, d) if k < 0 => {
+                    let inv = if (k, d) == (-1, 1) {
+                        (**b).clone()
+                    } else {
+                        Expr::Pow(b.clone(), Box::new(Expr::Num(-k, d)))
+                    };
+                    den.push(inv);
+                }
+                _ => num.push(f.clone()),
+            },
+            _ => num.push(f.clone()),
+        }
+    }
+    (negative, num, den)
+}
+
+fn product(fs: &[Expr]) -> String {
+    let (negative, num, den) = fraction(fs);
+    let factors = |xs: &[Expr]| xs.iter().map(factor).collect::<Vec<_>>().join("*");
+    let top = if num.is_empty() { "1".to_string() } else { factors(&num) };
+    let mut out = if negative { format!("-{top}") } else { top };
+    match den.len() {
+        0 => {}
+        1 => out = format!("{out}/{}", factor(&den[0])),
+        _ => out = format!("{out}/({})", factors(&den)),
+    }
+    out
+}
+
+/// A factor of a product: sums in parentheses.
+fn factor(e: &Expr) -> String {
+    match e {
+        Expr::Add(_) => format!("({})", print(e)),
+        Expr::Mul(_) => format!("({})", print(e)),
+        _ => print(e),
+    }
+}
+
+fn power(e: &Expr) -> String {
+    let Expr::Pow(b, x) = e else { unreachable!() };
+    if **x == Expr::Num(1, 2) {
+        return format!("sqrt({})", print(b));
+    }
+    if let Expr::Num(k, d) = **x {
+        if k < 0 {
+            return product(&[e.clone()]);
+        }
+        let base = base(b);
+        return if d == 1 { format!("{base}^{k}") } else { format!("{base}^({k}/{d})") };
+    }
+    let exp = match **x {
+        Expr::Sym(_) | Expr::Fun(..) => print(x),
+        _ => format!("({})", print(x)),
+    };
+    format!("{}^{exp}", base(b))
+}
+
+fn base(b: &Expr) -> String {
+    match b {
+        Expr::Sym(_) | Expr::Fun(..) => print(b),
+        Expr::Num(n, 1) if *n >= 0 => print(b),
+        _ => format!("({})", print(b)),
+    }
+}
+
+impl std::fmt::Display for Expr {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&print(self))
+    }
+}
+
+impl Expr {
+    /// The model-syntax string (as written into JSON output).
+    pub fn to_json(&self) -> String {
+        print(self)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::cas;
+    use crate::parser::parse;
+
+    /// Normal form of a string, printed.
+    fn p(s: &str) -> String {
+        print(&cas::to_expr(&cas::to_atom(&parse(s).unwrap())))
+    }
+
+    macro_rules! case {
+        ($name:ident, $input:expr, $expected:expr) => {
+            #[test]
+            fn $name() {
+                let out = p($input);
+                assert_eq!(out, $expected);
+                // And it parses back to the same value.
+                assert_eq!(p(&out), out);
+            }
+        };
+    }
+
+    case!(negated_power, "-x^2", "-x^2");
+    case!(power_of_negative, "(-x)^2", "x^2");
+    case!(power_of_sum, "(a+b)^2", "(a + b)^2");
+    case!(inverse, "x^-1", "1/x");
+    case!(inverse_square, "a/x^2", "a/x^2");
+    case!(rational, "1/2*m*l^2", "m*l^2/2");
+    case!(negative_rational, "-3/4*a/b", "-3*a/(4*b)");
+    case!(quotient_by_sum, "a/(b+c)", "a/(b + c)");
+    case!(sqrt_of_sum, "sqrt(a+b)", "sqrt(a + b)");
+    case!(inverse_sqrt, "1/sqrt(x)", "1/sqrt(x)");
+    case!(three_halves, "x^(3/2)", "x^(3/2)");
+    case!(symbolic_exponent, "x^(a+b)", "x^(a + b)");
+    case!(function_of_sum, "sin(a - b)", "sin(a - b)");
+    case!(exp_is_exp, "exp(x)", "exp(x)");
+    case!(negative_number_base, "(-2)^x", "(-2)^x");
+}

@@ -1,0 +1,331 @@
+//! Kinematics (notes ch. 2): Jacobians J_rq (2.11), ∂r/∂t, K_rq with the velocity-square
+//! vector q̇_Q (2.15)–(2.17), velocities and accelerations of points; rotation matrices
+//! A_IK from elementary rotations (2.29)–(2.40), small angles (2.49), angular
+//! velocities in inertial and body components (2.54), (2.71) and rotation Jacobians.
+//!
+//! Angular velocities are built from the chain of elementary rotations: each rotation
+//! rate θ̇ⱼ about its axis e_aⱼ, carried into the inertial frame by the rotations before
+//! it and into the body frame by the rotations after it. That gives the compact forms
+//! of Table 1 without any trigonometric simplification.
+//!
+//! The acceleration of a point r(q, t) is the full time derivative
+//! a = J_rq q̈ + K_rq q̇_Q + 2 (∂J_rq/∂t) q̇ + ∂²r/∂t².
+
+use symbolica::atom::Atom;
+
+use crate::cas;
+use crate::model::{Axis, Body, Frame, Model, Orientation};
+use crate::simplify::simplify;
+
+/// A 3-vector of atoms.
+pub type V3 = [Atom; 3];
+/// A 3×3 matrix of atoms, rows.
+pub type M3 = [[Atom; 3]; 3];
+/// A matrix of atoms, rows.
+pub type Matrix = Vec<Vec<Atom>>;
+
+/// The symbols of the derivation: coordinates, velocities, accelerations, time.
+#[derive(Clone, Debug)]
+pub struct Symbols {
+    /// q
+    pub q: Vec<String>,
+    /// q̇ (`q_dot`)
+    pub qd: Vec<String>,
+    /// q̈ (`q_ddot`)
+    pub qdd: Vec<String>,
+    /// t
+    pub t: String,
+}
+
+impl Symbols {
+    /// The symbols of a model.
+    pub fn of(m: &Model) -> Symbols {
+        Symbols {
+            q: m.coordinates.clone(),
+            qd: m.coordinates.iter().map(|q| Model::velocity(q)).collect(),
+            qdd: m.coordinates.iter().map(|q| Model::acceleration(q)).collect(),
+            t: m.time.clone(),
+        }
+    }
+
+    /// f, the number of coordinates.
+    pub fn dof(&self) -> usize {
+        self.q.len()
+    }
+
+    /// The total time derivative d/dt of an expression in q, q̇, t.
+    pub fn dt(&self, a: &Atom) -> Atom {
+        let mut out = cas::d(a, &self.t);
+        for k in 0..self.dof() {
+            out = out + cas::d(a, &self.q[k]) * cas::var(&self.qd[k]) + cas::d(a, &self.qd[k]) * cas::var(&self.qdd[k]);
+        }
+        simplify(&out)
+    }
+
+    /// The index pairs (i, j), i ≤ j, in the column order of K_rq (2.16).
+    pub fn pairs(&self) -> Vec<(usize, usize)> {
+        let f = self.dof();
+        (0..f).flat_map(|i| (i..f).map(move |j| (i, j))).collect()
+    }
+
+    /// q̇_Q (2.17): q̇ᵢ q̇ⱼ for i ≤ j, with the factor 2 on mixed products.
+    pub fn qdot_quadratic(&self) -> Vec<Atom> {
+        self.pairs()
+            .into_iter()
+            .map(|(i, j)| {
+                let p = cas::var(&self.qd[i]) * cas::var(&self.qd[j]);
+                if i == j {
+                    p
+                } else {
+                    Atom::num(2) * p
+                }
+            })
+            .collect()
+    }
+
+    /// The atoms of q̇.
+    pub fn qd_atoms(&self) -> Vec<Atom> {
+        self.qd.iter().map(|s| cas::var(s)).collect()
+    }
+
+    /// The atoms of q̈.
+    pub fn qdd_atoms(&self) -> Vec<Atom> {
+        self.qdd.iter().map(|s| cas::var(s)).collect()
+    }
+}
+
+/// Kinematics of a point r(q, t).
+#[derive(Clone, Debug)]
+pub struct PointKinematics {
+    /// r, inertial components.
+    pub position: V3,
+    /// J_rq = ∂r/∂q, 3×f.
+    pub jacobian: Matrix,
+    /// ∂r/∂t.
+    pub jacobian_t: V3,
+    /// K_rq, 3 × f(f+1)/2 (2.16).
+    pub k_matrix: Matrix,
+    /// v = J_rq q̇ + ∂r/∂t (2.14).
+    pub velocity: V3,
+    /// a = J_rq q̈ + K_rq q̇_Q + 2 (∂J_rq/∂t) q̇ + ∂²r/∂t².
+    pub acceleration: V3,
+}
+
+/// Orientation and angular velocity of a frame.
+#[derive(Clone, Debug)]
+pub struct Rotation {
+    /// A_IK: body to inertial components.
+    pub a_ik: M3,
+    /// I ω, inertial components.
+    pub omega: V3,
+    /// K ω, body components.
+    pub omega_body: V3,
+    /// ∂(I ω)/∂q̇, 3×f.
+    pub jacobian: Matrix,
+    /// ∂(K ω)/∂q̇, 3×f.
+    pub jacobian_body: Matrix,
+    /// I ω̇ = d(I ω)/dt (contains q̈).
+    pub angular_acceleration: V3,
+}
+
+/// Kinematics of a body: its centre of mass, and its frame if it has one.
+#[derive(Clone, Debug)]
+pub struct BodyKinematics {
+    /// The body's name.
+    pub name: String,
+    /// Of the centre of mass S.
+    pub point: PointKinematics,
+    /// Of its frame.
+    pub rotation: Option<Rotation>,
+}
+
+/// The kinematics stage: every body, frame and force application point.
+#[derive(Clone, Debug)]
+pub struct Kinematics {
+    /// The symbols.
+    pub symbols: Symbols,
+    /// q̇_Q.
+    pub qdot_quadratic: Vec<Atom>,
+    /// One per body, in model order.
+    pub bodies: Vec<BodyKinematics>,
+    /// One per frame, in [`Model::frames`] order.
+    pub frames: Vec<Rotation>,
+}
+
+/// Derives the kinematics of a model.
+pub fn derive(m: &Model) -> Kinematics {
+    let s = Symbols::of(m);
+    let mut frames: Vec<Rotation> = Vec::new();
+    for f in &m.frames {
+        let r = frame(&s, f, f.parent.map(|p| &frames[p]));
+        frames.push(r);
+    }
+    let bodies = m.bodies.iter().map(|b| body(&s, b, &frames)).collect();
+    Kinematics { qdot_quadratic: s.qdot_quadratic(), symbols: s, bodies, frames }
+}
+
+fn body(s: &Symbols, b: &Body, frames: &[Rotation]) -> BodyKinematics {
+    BodyKinematics {
+        name: b.name.clone(),
+        point: point(s, &b.position.clone().map(|e| cas::to_atom(&e))),
+        rotation: b.frame.map(|f| frames[f].clone()),
+    }
+}
+
+/// The kinematics of a point given by its inertial position.
+pub fn point(s: &Symbols, r: &V3) -> PointKinematics {
+    let position = r.clone().map(|x| simplify(&x));
+    let jacobian: Matrix = position.iter().map(|x| s.q.iter().map(|q| simplify(&cas::d(x, q))).collect()).collect();
+    let jacobian_t = position.clone().map(|x| simplify(&cas::d(&x, &s.t)));
+    let k_matrix: Matrix = jacobian
+        .iter()
+        .map(|row| s.pairs().into_iter().map(|(i, j)| simplify(&cas::d(&row[i], &s.q[j]))).collect())
+        .collect();
+    let qd = s.qd_atoms();
+    let velocity: V3 = std::array::from_fn(|i| simplify(&(dot(&jacobian[i], &qd) + &jacobian_t[i])));
+    let qq = s.qdot_quadratic();
+    let acceleration: V3 = std::array::from_fn(|i| {
+        let jt_qd: Atom = jacobian[i].iter().zip(&qd).fold(Atom::new(), |acc, (j, v)| acc + cas::d(j, &s.t) * v);
+        simplify(
+            &(dot(&jacobian[i], &s.qdd_atoms())
+                + dot(&k_matrix[i], &qq)
+                + Atom::num(2) * jt_qd
+                + cas::d(&jacobian_t[i], &s.t)),
+        )
+    });
+    PointKinematics { position, jacobian, jacobian_t, k_matrix, velocity, acceleration }
+}
+
+/// Σ aᵢ bᵢ.
+pub fn dot(a: &[Atom], b: &[Atom]) -> Atom {
+    a.iter().zip(b).fold(Atom::new(), |acc, (x, y)| acc + x * y)
+}
+
+/// The elementary rotation matrix (2.29)–(2.31): components in the rotated frame
+/// from components in the frame before the rotation.
+pub fn elementary(axis: Axis, angle: &Atom) -> M3 {
+    let (c, s) = (cas::cos(angle), cas::sin(angle));
+    let (o, z) = (Atom::num(1), Atom::new());
+    let ms = -&s;
+    match axis {
+        Axis::X => [[o, z.clone(), z.clone()], [z.clone(), c.clone(), s], [z, ms, c]],
+        Axis::Y => [[c.clone(), z.clone(), ms], [z.clone(), o, z.clone()], [s, z, c]],
+        Axis::Z => [[c.clone(), s, z.clone()], [ms, c, z.clone()], [z.clone(), z, o]],
+    }
+}
+
+/// The identity matrix.
+pub fn identity() -> M3 {
+    std::array::from_fn(|i| std::array::from_fn(|j| Atom::num(i64::from(i == j))))
+}
+
+/// A B, simplified.
+pub fn mat_mul(a: &M3, b: &M3) -> M3 {
+    std::array::from_fn(|i| {
+        std::array::from_fn(|j| simplify(&(0..3).fold(Atom::new(), |acc, k| acc + &a[i][k] * &b[k][j])))
+    })
+}
+
+/// Aᵀ.
+pub fn transpose(a: &M3) -> M3 {
+    std::array::from_fn(|i| std::array::from_fn(|j| a[j][i].clone()))
+}
+
+/// A v, simplified.
+pub fn mat_vec(a: &M3, v: &V3) -> V3 {
+    std::array::from_fn(|i| simplify(&(0..3).fold(Atom::new(), |acc, k| acc + &a[i][k] * &v[k])))
+}
+
+fn unit(axis: Axis) -> V3 {
+    std::array::from_fn(|i| Atom::num(i64::from(i == axis.index())))
+}
+
+fn add3(a: &V3, b: &V3) -> V3 {
+    std::array::from_fn(|i| simplify(&(&a[i] + &b[i])))
+}
+
+/// The axial vector of the skew-symmetric part of W.
+pub fn axial(w: &M3) -> V3 {
+    let half = |a: &Atom, b: &Atom| simplify(&((a - b) / Atom::num(2)));
+    [half(&w[2][1], &w[1][2]), half(&w[0][2], &w[2][0]), half(&w[1][0], &w[0][1])]
+}
+
+/// (A_PK, ω relative to the parent in P components, the same in K components).
+fn relative(s: &Symbols, o: &Orientation) -> (M3, V3, V3) {
+    match o {
+        Orientation::Rotations { steps, small_angles: false } => {
+            let e: Vec<M3> = steps.iter().map(|(a, x)| elementary(*a, &cas::to_atom(x))).collect();
+            let rates: Vec<Atom> = steps.iter().map(|(_, x)| s.dt(&cas::to_atom(x))).collect();
+            let mut a_pk = identity();
+            let mut omega_p = zero3();
+            for (j, (axis, _)) in steps.iter().enumerate() {
+                let carried = mat_vec(&a_pk, &unit(*axis));
+                omega_p = add3(&omega_p, &carried.map(|x| &x * &rates[j]));
+                a_pk = mat_mul(&a_pk, &transpose(&e[j]));
+            }
+            let mut omega_k = zero3();
+            let mut after = identity();
+            for (j, (axis, _)) in steps.iter().enumerate().rev() {
+                let carried = mat_vec(&after, &unit(*axis));
+                omega_k = add3(&omega_k, &carried.map(|x| &x * &rates[j]));
+                after = mat_mul(&after, &e[j]);
+            }
+            (a_pk, omega_p, omega_k)
+        }
+        Orientation::Rotations { steps, small_angles: true } => {
+            let mut phi = zero3();
+            let mut rate = zero3();
+            for (axis, x) in steps {
+                let x = cas::to_atom(x);
+                phi[axis.index()] = simplify(&(&phi[axis.index()] + &x));
+                rate[axis.index()] = simplify(&(&rate[axis.index()] + s.dt(&x)));
+            }
+            let a_pk = add_m(&identity(), &tilde(&phi));
+            let omega_k = mat_vec(&transpose(&a_pk), &rate);
+            (a_pk, rate, omega_k)
+        }
+        Orientation::Matrix(rows) => {
+            let a_pk: M3 = rows.clone().map(|r| r.map(|x| simplify(&cas::to_atom(&x))));
+            let a_dot: M3 = a_pk.clone().map(|r| r.map(|x| s.dt(&x)));
+            let omega_p = axial(&mat_mul(&a_dot, &transpose(&a_pk)));
+            let omega_k = mat_vec(&transpose(&a_pk), &omega_p);
+            (a_pk, omega_p, omega_k)
+        }
+    }
+}
+
+fn zero3() -> V3 {
+    [Atom::new(), Atom::new(), Atom::new()]
+}
+
+fn add_m(a: &M3, b: &M3) -> M3 {
+    std::array::from_fn(|i| std::array::from_fn(|j| simplify(&(&a[i][j] + &b[i][j]))))
+}
+
+/// φ̃, the cross-product matrix: φ̃ x = φ × x.
+pub fn tilde(p: &V3) -> M3 {
+    let z = Atom::new();
+    [[z.clone(), -&p[2], p[1].clone()], [p[2].clone(), z.clone(), -&p[0]], [-&p[1], p[0].clone(), z]]
+}
+
+fn frame(s: &Symbols, f: &Frame, parent: Option<&Rotation>) -> Rotation {
+    let (a_pk, omega_rel_p, omega_rel_k) = relative(s, &f.orientation);
+    let (a_ik, omega, omega_body) = match parent {
+        None => (a_pk, omega_rel_p, omega_rel_k),
+        Some(p) => {
+            let a_ik = mat_mul(&p.a_ik, &a_pk);
+            let omega = add3(&p.omega, &mat_vec(&p.a_ik, &omega_rel_p));
+            let omega_body = add3(&mat_vec(&transpose(&a_pk), &p.omega_body), &omega_rel_k);
+            (a_ik, omega, omega_body)
+        }
+    };
+    let jac = |w: &V3| -> Matrix { w.iter().map(|x| s.qd.iter().map(|v| simplify(&cas::d(x, v))).collect()).collect() };
+    Rotation {
+        jacobian: jac(&omega),
+        jacobian_body: jac(&omega_body),
+        angular_acceleration: omega.clone().map(|x| s.dt(&x)),
+        a_ik,
+        omega,
+        omega_body,
+    }
+}

@@ -1,0 +1,233 @@
+//! Compact forms: expansion followed by the trigonometric identities that shorten a sum.
+//!
+//! Symbolica applies no trigonometric identities. After expansion, pairs of terms
+//! that differ only in their trigonometric factors are combined:
+//!
+//! - `c X sin²a + c X cos²a → c X`
+//! - `c X cos a cos b ± c X sin a sin b → c X cos(a ∓ b)`
+//! - `c X sin a cos b ± c X cos a sin b → c X sin(a ± b)`
+//!
+//! so that, e.g., the double pendulum's M₁₂ comes out as `m2*l1*l2*cos(phi1 - phi2)`.
+//! Each rule is an identity, so the result equals the input for every value.
+
+use std::collections::BTreeMap;
+
+use symbolica::atom::Atom;
+
+use crate::cas;
+use crate::expr::Expr;
+
+/// Expands and combines trigonometric terms.
+pub fn simplify(a: &Atom) -> Atom {
+    let mut cur = cas::expand(a);
+    for _ in 0..8 {
+        let e = cas::to_expr(&cur);
+        match combine_sum(&e) {
+            Some(next) => cur = cas::expand(&cas::to_atom(&next)),
+            None => break,
+        }
+    }
+    cur
+}
+
+/// A term split into its rational coefficient and its other factors.
+#[derive(Clone, Debug)]
+struct Term {
+    coef: (i128, i128),
+    factors: Vec<Expr>,
+}
+
+fn split(t: &Expr) -> Term {
+    match t {
+        Expr::Num(n, d) => Term { coef: (*n, *d), factors: vec![] },
+        Expr::Mul(fs) => {
+            let (coef, rest) = match fs.first() {
+                Some(Expr::Num(n, d)) => ((*n, *d), fs[1..].to_vec()),
+                _ => ((1, 1), fs.clone()),
+            };
+            Term { coef, factors: rest }
+        }
+        other => Term { coef: (1, 1), factors: vec![other.clone()] },
+    }
+}
+
+fn join(coef: (i128, i128), mut factors: Vec<Expr>) -> Expr {
+    factors.insert(0, Expr::Num(coef.0, coef.1));
+    Expr::Mul(factors)
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+enum Shape {
+    SinSq,
+    CosSq,
+    CosCos,
+    SinSin,
+    SinCos,
+}
+
+/// The trigonometric argument of a factor `sin(x)`, `cos(x)`, `sin(x)^2`, `cos(x)^2`.
+fn trig(f: &Expr) -> Option<(&'static str, u8, &Expr)> {
+    match f {
+        Expr::Fun(n, a) if n == "sin" => Some(("sin", 1, &a[0])),
+        Expr::Fun(n, a) if n == "cos" => Some(("cos", 1, &a[0])),
+        Expr::Pow(b, e) if **e == Expr::int(2) => match trig(b)? {
+            (n, 1, x) => Some((n, 2, x)),
+            _ => None,
+        },
+        _ => None,
+    }
+}
+
+type Key = (Shape, Expr, Expr, Vec<Expr>);
+
+/// Every way a term can take part in a rule: (shape, args, the other factors).
+fn candidates(t: &Term) -> Vec<Key> {
+    let mut out = Vec::new();
+    let rest_without = |skip: &[usize]| -> Vec<Expr> {
+        t.factors.iter().enumerate().filter(|(i, _)| !skip.contains(i)).map(|(_, f)| f.clone()).collect()
+    };
+    for (i, fi) in t.factors.iter().enumerate() {
+        match trig(fi) {
+            Some(("sin", 2, x)) => out.push((Shape::SinSq, x.clone(), x.clone(), rest_without(&[i]))),
+            Some(("cos", 2, x)) => out.push((Shape::CosSq, x.clone(), x.clone(), rest_without(&[i]))),
+            Some((ni, 1, x)) => {
+                for (j, fj) in t.factors.iter().enumerate().skip(i + 1) {
+                    let Some((nj, 1, y)) = trig(fj) else { continue };
+                    let rest = rest_without(&[i, j]);
+                    let (lo, hi) = if x <= y { (x, y) } else { (y, x) };
+                    match (ni, nj) {
+                        ("cos", "cos") => out.push((Shape::CosCos, lo.clone(), hi.clone(), rest)),
+                        ("sin", "sin") => out.push((Shape::SinSin, lo.clone(), hi.clone(), rest)),
+                        ("sin", _) => out.push((Shape::SinCos, x.clone(), y.clone(), rest)),
+                        _ => out.push((Shape::SinCos, y.clone(), x.clone(), rest)),
+                    }
+                }
+            }
+            _ => {}
+        }
+    }
+    out
+}
+
+fn sub(a: &Expr, b: &Expr) -> Expr {
+    Expr::Add(vec![a.clone(), Expr::Mul(vec![Expr::int(-1), b.clone()])])
+}
+
+fn add(a: &Expr, b: &Expr) -> Expr {
+    Expr::Add(vec![a.clone(), b.clone()])
+}
+
+/// The partner a candidate needs, and the combined term if the coefficients fit.
+fn partner(k: &Key) -> Option<Key> {
+    let (s, x, y, rest) = k;
+    let other = match s {
+        Shape::SinSq => Shape::CosSq,
+        Shape::CosCos => Shape::SinSin,
+        Shape::SinCos if x < y => Shape::SinCos,
+        _ => return None,
+    };
+    let (px, py) = if *s == Shape::SinCos { (y.clone(), x.clone()) } else { (x.clone(), y.clone()) };
+    Some((other, px, py, rest.clone()))
+}
+
+fn combined(k: &Key, c1: (i128, i128), c2: (i128, i128)) -> Option<Expr> {
+    let (s, x, y, rest) = k;
+    let same = c1 == c2;
+    let opposite = c1 == (-c2.0, c2.1);
+    let mut factors = rest.clone();
+    match s {
+        Shape::SinSq if same => {}
+        Shape::CosCos if same => factors.push(Expr::Fun("cos".into(), vec![sub(x, y)])),
+        Shape::CosCos if opposite => factors.push(Expr::Fun("cos".into(), vec![add(x, y)])),
+        Shape::SinCos if same => factors.push(Expr::Fun("sin".into(), vec![add(x, y)])),
+        Shape::SinCos if opposite => factors.push(Expr::Fun("sin".into(), vec![sub(x, y)])),
+        _ => return None,
+    }
+    Some(join(c1, factors))
+}
+
+/// One pass of the rules over a sum; `None` if nothing combined.
+fn combine_sum(e: &Expr) -> Option<Expr> {
+    let Expr::Add(ts) = e else { return None };
+    let terms: Vec<Term> = ts.iter().map(split).collect();
+    let mut index: BTreeMap<Key, Vec<usize>> = BTreeMap::new();
+    for (i, t) in terms.iter().enumerate() {
+        for k in candidates(t) {
+            index.entry(k).or_default().push(i);
+        }
+    }
+    let mut used = vec![false; terms.len()];
+    let mut out: Vec<Expr> = Vec::new();
+    for (k, is) in &index {
+        let Some(pk) = partner(k) else { continue };
+        let Some(js) = index.get(&pk) else { continue };
+        for &i in is {
+            for &j in js {
+                if i == j || used[i] || used[j] {
+                    continue;
+                }
+                if let Some(c) = combined(k, terms[i].coef, terms[j].coef) {
+                    used[i] = true;
+                    used[j] = true;
+                    out.push(c);
+                }
+            }
+        }
+    }
+    if out.is_empty() {
+        return None;
+    }
+    out.extend(ts.iter().zip(&used).filter(|(_, u)| !**u).map(|(t, _)| t.clone()));
+    Some(Expr::Add(out))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::parser::parse;
+
+    fn s(x: &str) -> Expr {
+        cas::to_expr(&simplify(&cas::to_atom(&parse(x).unwrap())))
+    }
+
+    fn n(x: &str) -> Expr {
+        cas::to_expr(&cas::to_atom(&parse(x).unwrap()))
+    }
+
+    #[test]
+    fn pythagoras() {
+        assert_eq!(s("a*sin(x)^2 + a*cos(x)^2 + b"), n("a + b"));
+    }
+
+    #[test]
+    fn cosine_of_difference_and_sum() {
+        assert_eq!(s("m*l*(cos(p)*cos(q) + sin(p)*sin(q))"), n("m*l*cos(p - q)"));
+        assert_eq!(s("cos(p)*cos(q) - sin(p)*sin(q)"), n("cos(p + q)"));
+    }
+
+    #[test]
+    fn sine_of_sum_and_difference() {
+        assert_eq!(s("2*sin(p)*cos(q) + 2*cos(p)*sin(q)"), n("2*sin(p + q)"));
+        assert_eq!(s("sin(p)*cos(q) - cos(p)*sin(q)"), n("sin(p - q)"));
+    }
+
+    #[test]
+    fn unequal_coefficients_are_left_alone() {
+        assert_eq!(s("a*cos(p)*cos(q) + b*sin(p)*sin(q)"), n("a*cos(p)*cos(q) + b*sin(p)*sin(q)"));
+        assert_eq!(s("2*sin(x)^2 + cos(x)^2"), n("2*sin(x)^2 + cos(x)^2"));
+    }
+
+    #[test]
+    fn value_is_unchanged() {
+        let x = "3*sin(a)*cos(b)*c + 3*cos(a)*sin(b)*c - sin(a)^2*c + 2*cos(a)*cos(b) - 2*sin(a)*sin(b) - c*cos(a)^2";
+        let env = |v: &str| match v {
+            "a" => Some(0.3),
+            "b" => Some(-1.1),
+            "c" => Some(2.5),
+            _ => None,
+        };
+        let before = parse(x).unwrap().eval(&env).unwrap();
+        let after = s(x).eval(&env).unwrap();
+        assert!((before - after).abs() < 1e-12, "{before} vs {after}");
+    }
+}

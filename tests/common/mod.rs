@@ -1,0 +1,74 @@
+//! Test support: example models, deterministic random states, numeric comparison.
+#![allow(dead_code)]
+
+use std::path::PathBuf;
+
+use eomgen::eval::Env;
+use eomgen::model::{self, Model};
+
+/// Every example model, by file stem.
+pub fn examples() -> Vec<(String, Model)> {
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("examples/models");
+    let mut files: Vec<PathBuf> = std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().path()).collect();
+    files.sort();
+    files
+        .into_iter()
+        .filter(|p| p.extension().is_some_and(|e| e == "json"))
+        .map(|p| (p.file_stem().unwrap().to_string_lossy().into_owned(), model::load(&p).unwrap()))
+        .collect()
+}
+
+/// One example model.
+pub fn example(name: &str) -> Model {
+    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(format!("examples/models/{name}.json"));
+    model::load(&p).unwrap()
+}
+
+/// A model from inline JSON.
+pub fn model(json: &str) -> Model {
+    model::from_str(json).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// A small deterministic generator (xorshift64*).
+pub struct Rng(u64);
+
+impl Rng {
+    pub fn new(seed: u64) -> Rng {
+        Rng(seed.wrapping_mul(0x9E3779B97F4A7C15) | 1)
+    }
+
+    /// Uniform in [lo, hi).
+    pub fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        let x = (self.0.wrapping_mul(0x2545F4914F6CDD1D) >> 11) as f64 / (1u64 << 53) as f64;
+        lo + (hi - lo) * x
+    }
+}
+
+/// A random state: defaults for parameters, q in [-1, 1], q̇ in [-1, 1], q̈ in [-1, 1],
+/// inputs in [-1, 1], t in [0, 1].
+pub fn random_state(m: &Model, rng: &mut Rng) -> Env {
+    let mut env = Env::defaults(m);
+    for q in &m.coordinates {
+        env.set(q, rng.uniform(-1.0, 1.0));
+        env.set(&Model::velocity(q), rng.uniform(-1.0, 1.0));
+        env.set(&Model::acceleration(q), rng.uniform(-1.0, 1.0));
+    }
+    for u in &m.inputs {
+        env.set(u, rng.uniform(-1.0, 1.0));
+    }
+    env.set(&m.time, rng.uniform(0.0, 1.0));
+    env
+}
+
+/// |a − b| ≤ tol · max(1, |a|, |b|).
+pub fn close(a: f64, b: f64, tol: f64) -> bool {
+    (a - b).abs() <= tol * 1f64.max(a.abs()).max(b.abs())
+}
+
+#[track_caller]
+pub fn assert_close(a: f64, b: f64, tol: f64, what: &str) {
+    assert!(close(a, b, tol), "{what}: {a} vs {b} (diff {:e})", (a - b).abs());
+}
