@@ -6,9 +6,11 @@
 
 pub mod cas;
 pub mod emit;
+pub mod energy;
 pub mod eval;
 pub mod expr;
 pub mod kinematics;
+pub mod lagrange;
 pub mod model;
 pub mod parser;
 pub mod simplify;

@@ -1,0 +1,102 @@
+//! Energies and generalized forces (notes ch. 3): kinetic energy T with the rotational
+//! part in body components (3.129), potential V from gravity and `potential`, the
+//! Rayleigh dissipation function D (3.145), and generalized forces Q by projection
+//! with the Jacobians (3.139).
+//!
+//! T = Σ ½ m v_Sᵀ v_S + ½ Kωᵀ J_S Kω, with the inertia J_S about S in body components.
+//! V = −Σ m g·r_S + Σ potential. Q_k = Σ (∂r/∂q_k)ᵀ F + Σ (∂ω/∂q̇_k)ᵀ M + Q_k,direct.
+
+use symbolica::atom::Atom;
+
+use crate::cas;
+use crate::kinematics::{self, dot, Kinematics, V3};
+use crate::model::{Application, Model};
+use crate::simplify::simplify;
+
+/// The energy stage.
+#[derive(Clone, Debug)]
+pub struct Energies {
+    /// T.
+    pub kinetic: Atom,
+    /// V.
+    pub potential: Atom,
+    /// D.
+    pub dissipation: Atom,
+    /// Q, one per coordinate.
+    pub generalized_forces: Vec<Atom>,
+}
+
+/// Derives T, V, D and Q.
+pub fn derive(m: &Model, k: &Kinematics) -> Energies {
+    Energies {
+        kinetic: kinetic(m, k),
+        potential: potential(m, k),
+        dissipation: simplify(&sum(m.dissipation.iter().map(cas::to_atom))),
+        generalized_forces: generalized_forces(m, k),
+    }
+}
+
+fn sum(xs: impl Iterator<Item = Atom>) -> Atom {
+    xs.fold(Atom::new(), |acc, x| acc + x)
+}
+
+/// The inertia tensor J_S of a body as atoms.
+pub fn inertia(m: &Model, body: usize) -> Option<[[Atom; 3]; 3]> {
+    m.bodies[body].inertia.as_ref().map(|j| j.clone().map(|r| r.map(|x| cas::to_atom(&x))))
+}
+
+/// J w for a 3×3 matrix of atoms.
+pub fn apply(j: &[[Atom; 3]; 3], w: &V3) -> V3 {
+    std::array::from_fn(|i| dot(&j[i], w))
+}
+
+fn kinetic(m: &Model, k: &Kinematics) -> Atom {
+    let mut t = Atom::new();
+    for (i, (b, bk)) in m.bodies.iter().zip(&k.bodies).enumerate() {
+        let v = &bk.point.velocity;
+        t = t + cas::to_atom(&b.mass) * dot(v, v) / Atom::num(2);
+        if let (Some(j), Some(r)) = (inertia(m, i), &bk.rotation) {
+            let w = &r.omega_body;
+            t = t + dot(w, &apply(&j, w)) / Atom::num(2);
+        }
+    }
+    simplify(&t)
+}
+
+fn potential(m: &Model, k: &Kinematics) -> Atom {
+    let mut v = sum(m.potential.iter().map(cas::to_atom));
+    if let Some(g) = &m.gravity {
+        let g: V3 = g.clone().map(|x| cas::to_atom(&x));
+        for (b, bk) in m.bodies.iter().zip(&k.bodies) {
+            v = v - cas::to_atom(&b.mass) * dot(&g, &bk.point.position);
+        }
+    }
+    simplify(&v)
+}
+
+fn generalized_forces(m: &Model, k: &Kinematics) -> Vec<Atom> {
+    let s = &k.symbols;
+    let mut q: Vec<Atom> = match &m.generalized_forces {
+        Some(g) => g.iter().map(cas::to_atom).collect(),
+        None => vec![Atom::new(); s.dof()],
+    };
+    for f in &m.forces {
+        let force: V3 = f.force.clone().map(|x| cas::to_atom(&x));
+        let jac = match &f.at {
+            Application::Body(b) => k.bodies[*b].point.jacobian.clone(),
+            Application::Point(p) => kinematics::point(s, &p.clone().map(|x| cas::to_atom(&x))).jacobian,
+        };
+        for (c, qc) in q.iter_mut().enumerate() {
+            *qc = &*qc + (0..3).fold(Atom::new(), |acc, i| acc + &jac[i][c] * &force[i]);
+        }
+    }
+    for mo in &m.moments {
+        let moment: V3 = mo.moment.clone().map(|x| cas::to_atom(&x));
+        let r = k.bodies[mo.body].rotation.as_ref().expect("validated: a moment's body has a frame");
+        let jac = if mo.body_components { &r.jacobian_body } else { &r.jacobian };
+        for (c, qc) in q.iter_mut().enumerate() {
+            *qc = &*qc + (0..3).fold(Atom::new(), |acc, i| acc + &jac[i][c] * &moment[i]);
+        }
+    }
+    q.iter().map(simplify).collect()
+}

@@ -1,0 +1,189 @@
+//! Lagrange's equations: a second route (Newton–Euler projection), properties (M
+//! symmetric positive definite, energy balance) and exact textbook results.
+mod common;
+
+use common::*;
+use eomgen::cas;
+use eomgen::energy::{self, Energies};
+use eomgen::eval::Env;
+use eomgen::kinematics::{self, Kinematics};
+use eomgen::lagrange::{self, Eom};
+use eomgen::model::Model;
+use eomgen::parser::parse;
+use eomgen::simplify::simplify;
+use nalgebra::{DMatrix, DVector};
+use symbolica::atom::Atom;
+
+fn atom(s: &str) -> Atom {
+    cas::to_atom(&parse(s).unwrap())
+}
+
+#[track_caller]
+fn assert_same(a: &Atom, expected: &str) {
+    let diff = simplify(&(a - atom(expected)));
+    assert!(diff.is_zero(), "{} != {expected} (difference {})", cas::to_expr(a), cas::to_expr(&diff));
+}
+
+fn derive(m: &Model) -> (Kinematics, Energies, Eom) {
+    let k = kinematics::derive(m);
+    let e = energy::derive(m, &k);
+    let eom = lagrange::derive(&k, &e);
+    (k, e, eom)
+}
+
+fn mass_matrix(env: &Env, eom: &Eom) -> DMatrix<f64> {
+    let f = eom.h.len();
+    DMatrix::from_fn(f, f, |i, j| env.num(&eom.mass_matrix[i][j]))
+}
+
+fn vector(env: &Env, v: &[Atom]) -> DVector<f64> {
+    DVector::from_iterator(v.len(), v.iter().map(|x| env.num(x)))
+}
+
+#[test]
+fn lagrange_equals_newton_euler_projection_on_every_example() {
+    for (name, m) in examples() {
+        let (k, e, eom) = derive(&m);
+        let proj = lagrange::project(&m, &k, &e);
+        let mut rng = Rng::new(3);
+        for _ in 0..20 {
+            let env = random_state(&m, &mut rng);
+            let (ml, mp) = (mass_matrix(&env, &eom), mass_matrix(&env, &proj));
+            for (a, b) in ml.iter().zip(mp.iter()) {
+                assert_close(*a, *b, 1e-12, &format!("{name} M"));
+            }
+            for (a, b) in vector(&env, &eom.h).iter().zip(vector(&env, &proj.h).iter()) {
+                assert_close(*a, *b, 1e-12, &format!("{name} h"));
+            }
+        }
+    }
+}
+
+#[test]
+fn mass_matrix_is_symmetric_positive_definite_on_every_example() {
+    for (name, m) in examples() {
+        let (_, _, eom) = derive(&m);
+        let f = m.dof();
+        for i in 0..f {
+            for j in 0..f {
+                assert!(simplify(&(&eom.mass_matrix[i][j] - &eom.mass_matrix[j][i])).is_zero(), "{name} M symmetric");
+            }
+        }
+        let mut rng = Rng::new(5);
+        for _ in 0..20 {
+            let env = random_state(&m, &mut rng);
+            assert!(mass_matrix(&env, &eom).cholesky().is_some(), "{name}: M not positive definite");
+        }
+    }
+}
+
+/// q̈ = M⁻¹ (Q − h) at the state, written into the state.
+fn with_accelerations(m: &Model, eom: &Eom, env: &Env) -> Env {
+    let rhs = vector(env, &eom.q) - vector(env, &eom.h);
+    let qdd = mass_matrix(env, eom).lu().solve(&rhs).unwrap();
+    let mut out = env.clone();
+    for (q, a) in m.coordinates.iter().zip(qdd.iter()) {
+        out.set(&Model::acceleration(q), *a);
+    }
+    out
+}
+
+#[test]
+fn energy_balance_on_every_example() {
+    // Jacobi's energy function E = q̇ᵀ ∂T/∂q̇ − T + V (= T + V when nothing moves by a
+    // prescribed law) obeys dE/dt = Qᵀq̇ − q̇ᵀ ∂D/∂q̇ − ∂(T − V)/∂t along solutions.
+    for (name, m) in examples() {
+        let (k, e, eom) = derive(&m);
+        let s = &k.symbols;
+        let qd = s.qd_atoms();
+        let pt: Vec<Atom> = s.qd.iter().map(|v| cas::d(&e.kinetic, v)).collect();
+        let energy = kinematics::dot(&qd, &pt) - &e.kinetic + &e.potential;
+        let de = s.dt(&energy);
+        let dd: Vec<Atom> = s.qd.iter().map(|v| cas::d(&e.dissipation, v)).collect();
+        let power =
+            kinematics::dot(&eom.q, &qd) - kinematics::dot(&qd, &dd) - cas::d(&(&e.kinetic - &e.potential), &s.t);
+        let mut rng = Rng::new(9);
+        for _ in 0..20 {
+            let env = with_accelerations(&m, &eom, &random_state(&m, &mut rng));
+            assert_close(env.num(&de), env.num(&power), 1e-10, &format!("{name} energy balance"));
+        }
+    }
+}
+
+#[test]
+fn double_pendulum_is_the_textbook_result() {
+    let (_, _, eom) = derive(&example("double_pendulum"));
+    assert_same(&eom.mass_matrix[0][0], "(m1 + m2)*l1^2");
+    assert_same(&eom.mass_matrix[0][1], "m2*l1*l2*cos(phi1 - phi2)");
+    assert_same(&eom.mass_matrix[1][1], "m2*l2^2");
+    assert_same(&eom.h[0], "m2*l1*l2*sin(phi1 - phi2)*phi2_dot^2 + (m1 + m2)*g*l1*sin(phi1)");
+    assert_same(&eom.h[1], "-m2*l1*l2*sin(phi1 - phi2)*phi1_dot^2 + m2*g*l2*sin(phi2)");
+    // Compact: M12 is printed as one product with one cosine.
+    let m12 = cas::to_expr(&eom.mass_matrix[0][1]).to_string();
+    assert!(m12.matches("cos").count() == 1 && !m12.contains('+'), "M12 = {m12}");
+}
+
+#[test]
+fn three_mass_chain_is_eq_5_3() {
+    let m = example("three_mass_chain");
+    let (k, _, eom) = derive(&m);
+    let s = &k.symbols;
+    let mm = [["m1", "0", "0"], ["0", "m2", "0"], ["0", "0", "m3"]];
+    let kk = [["k1 + k2 + k3", "-k2", "-k3"], ["-k2", "k2", "0"], ["-k3", "0", "k3"]];
+    let cc = [["c1", "0", "0"], ["0", "0", "0"], ["0", "0", "0"]];
+    for i in 0..3 {
+        for j in 0..3 {
+            assert_same(&eom.mass_matrix[i][j], mm[i][j]);
+            assert_same(&cas::d(&eom.h[i], &s.q[j]), kk[i][j]);
+            assert_same(&cas::d(&eom.h[i], &s.qd[j]), cc[i][j]);
+        }
+        assert_same(&eom.q[i], &format!("F{}", i + 1));
+    }
+}
+
+#[test]
+fn free_rigid_body_obeys_eulers_equations() {
+    // Notes 3.116: J1 ω̇1 + (J3 − J2) ω2 ω3 = M1 (and cyclic), body components.
+    let m = model(
+        r#"{"name": "free_body", "coordinates": ["alpha", "beta", "gamma"],
+        "parameters": {"J1": 1.5, "J2": 2.5, "J3": 4.0, "M1": 0.3, "M2": -0.7, "M3": 1.1},
+        "frames": {"K": {"rotation": [["x","alpha"],["y","beta"],["z","gamma"]]}},
+        "bodies": [{"name": "b", "mass": "1", "position": ["0","0","0"], "frame": "K", "inertia": ["J1","J2","J3"]}],
+        "moments": [{"moment": ["M1","M2","M3"], "body": "b", "components": "body"}]}"#,
+    );
+    let (k, _, eom) = derive(&m);
+    let r = k.bodies[0].rotation.as_ref().unwrap();
+    let wdot: Vec<Atom> = r.omega_body.iter().map(|w| k.symbols.dt(w)).collect();
+    let mut rng = Rng::new(1);
+    for _ in 0..20 {
+        let env = with_accelerations(&m, &eom, &random_state(&m, &mut rng));
+        let w: Vec<f64> = r.omega_body.iter().map(|x| env.num(x)).collect();
+        let wd: Vec<f64> = wdot.iter().map(|x| env.num(x)).collect();
+        let j = [1.5, 2.5, 4.0];
+        let mo = [0.3, -0.7, 1.1];
+        for i in 0..3 {
+            let (a, b) = ((i + 1) % 3, (i + 2) % 3);
+            assert_close(j[i] * wd[i] + (j[b] - j[a]) * w[a] * w[b], mo[i], 1e-10, "Euler's equation");
+        }
+    }
+}
+
+#[test]
+fn rotating_roll_needs_the_gyroscopic_moment_of_eq_3_123() {
+    // On the reference motion psi = Omega_z t, theta = 0, phi = Omega_x t the theta
+    // equation needs Jxx Ωx Ωz (3.123) beyond the weight's moment −m g a.
+    let m = example("rotating_roll");
+    let (k, _, eom) = derive(&m);
+    let s = &k.symbols;
+    let reference: Vec<(String, Atom)> = vec![
+        ("psi".into(), atom("Omega_z*t")),
+        ("theta".into(), atom("0")),
+        ("phi".into(), atom("Omega_x*t")),
+        ("psi_dot".into(), atom("Omega_z")),
+        ("theta_dot".into(), atom("0")),
+        ("phi_dot".into(), atom("Omega_x")),
+    ];
+    let h_theta = cas::subs(&eom.h[1], &reference);
+    assert_same(&h_theta, "m*r^2/2*Omega_x*Omega_z - m*g*a");
+    let _ = s;
+}
