@@ -103,6 +103,21 @@ pub fn subs(a: &Atom, pairs: &[(String, Atom)]) -> Atom {
     a.replace_multiple(&reps)
 }
 
+/// Cancels common factors of numerators and denominators.
+pub fn cancel(a: &Atom) -> Atom {
+    a.cancel()
+}
+
+/// Factors over the rationals (functions such as sin(x) taken as variables).
+pub fn factor(a: &Atom) -> Atom {
+    a.factor()
+}
+
+/// Whether the symbol occurs in the atom.
+pub fn contains(a: &Atom, x: &str) -> bool {
+    a.contains_symbol(symbol(x))
+}
+
 /// sin(a).
 pub fn sin(a: &Atom) -> Atom {
     a.sin()

@@ -1,7 +1,22 @@
 //! eomgen: symbolic equations of motion from a JSON mechanism model.
 //!
 //! The pipeline follows the lecture notes *Machine Dynamics and System Dynamics*
-//! (chapters 2–3): [`model`] reads and validates the model file (`eomgen/1`).
+//! (chapters 2–5), one module per stage, one type per stage output:
+//!
+//! [`model`] (`Model`) → [`kinematics`] (`Kinematics`: J_rq, K_rq, A_IK, ω) →
+//! [`energy`] (`Energies`: T, V, D, Q) → [`lagrange`] (`Eom`: M q̈ + h = Q) →
+//! [`linearize`] (`Linearized`: M, C, G, K, N, F, A, B) → [`state_space`] (`Numeric`:
+//! poles, modes, discrete time) → [`emit`] (JSON, Rust, LaTeX).
+//!
+//! ```
+//! let model = eomgen::model::from_str(r#"{
+//!     "name": "pendulum", "coordinates": ["phi"], "parameters": {"m": 1, "l": 1, "g": 9.81},
+//!     "bodies": [{"name": "bob", "mass": "m", "position": ["l*sin(phi)", "0", "-l*cos(phi)"]}],
+//!     "gravity": ["0", "0", "-g"]
+//! }"#).unwrap();
+//! let d = eomgen::derive(model, &eomgen::Options::default(), &mut |_| {});
+//! assert_eq!(d.eom.mass_matrix[0][0].to_string().replace(' ', ""), "l^2*m");
+//! ```
 #![warn(missing_docs)]
 
 pub mod cas;
@@ -11,6 +26,73 @@ pub mod eval;
 pub mod expr;
 pub mod kinematics;
 pub mod lagrange;
+pub mod linearize;
 pub mod model;
 pub mod parser;
 pub mod simplify;
+pub mod state_space;
+
+use energy::Energies;
+use kinematics::Kinematics;
+use lagrange::Eom;
+use linearize::Linearized;
+use model::Model;
+use state_space::Numeric;
+
+/// How M and h are derived.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Method {
+    /// Lagrange's equations of the second kind from T, V, D (notes 3.147).
+    #[default]
+    Lagrange,
+    /// Newton–Euler equations projected with the Jacobians (the independent route).
+    Projection,
+}
+
+/// Options of a derivation.
+#[derive(Clone, Debug, Default)]
+pub struct Options {
+    /// Lagrange or projection.
+    pub method: Method,
+    /// A time step for the discrete-time matrices.
+    pub dt: Option<f64>,
+}
+
+/// Everything derived from a model.
+#[derive(Clone, Debug)]
+pub struct Derivation {
+    /// The validated model.
+    pub model: Model,
+    /// Kinematics of every body and frame.
+    pub kinematics: Kinematics,
+    /// T, V, D, Q.
+    pub energies: Energies,
+    /// M(q) q̈ + h = Q.
+    pub eom: Eom,
+    /// The linear model, if the model has a `linearize` reference.
+    pub linearized: Option<Linearized>,
+    /// Numeric analysis of the linear model.
+    pub numeric: Option<Numeric>,
+}
+
+/// Runs the whole pipeline; `progress` hears the name of each stage as it starts.
+pub fn derive(model: Model, options: &Options, progress: &mut dyn FnMut(&str)) -> Derivation {
+    progress("kinematics");
+    let kinematics = kinematics::derive(&model);
+    progress("energies");
+    let energies = energy::derive(&model, &kinematics);
+    progress("equations of motion");
+    let eom = match options.method {
+        Method::Lagrange => lagrange::derive(&kinematics, &energies),
+        Method::Projection => lagrange::project(&model, &kinematics, &energies),
+    };
+    let linearized = model.linearize.as_ref().map(|lin| {
+        progress("linearization");
+        linearize::derive(&model, &kinematics, &eom, lin)
+    });
+    let numeric = linearized.as_ref().map(|l| {
+        progress("state space");
+        state_space::derive(&model, l, options.dt)
+    });
+    Derivation { model, kinematics, energies, eom, linearized, numeric }
+}

@@ -30,6 +30,85 @@ pub fn simplify(a: &Atom) -> Atom {
     cur
 }
 
+/// Whether a symbol is a velocity or acceleration (`_dot`, `_ddot`): no declared name
+/// may end so (MODEL_FORMAT semantics 1).
+pub fn is_rate(name: &str) -> bool {
+    name.ends_with("_dot") || name.ends_with("_ddot")
+}
+
+fn is_rate_factor(f: &Expr) -> bool {
+    match f {
+        Expr::Sym(s) => is_rate(s),
+        Expr::Pow(b, e) => matches!(**e, Expr::Num(_, 1)) && is_rate_factor(b),
+        _ => false,
+    }
+}
+
+/// The form for people: terms collected by their velocity products, each coefficient
+/// factored (`(m1 + m2)*l1^2*phi1_dot^2/2`). Equal in value to the input.
+pub fn present(a: &Atom) -> Expr {
+    let e = cas::to_expr(a);
+    let Expr::Add(ts) = &e else { return factor_expr(&e) };
+    let mut groups: Vec<(Vec<Expr>, Vec<Expr>)> = Vec::new();
+    for t in ts {
+        let Term { coef, factors } = split(t);
+        let (rates, rest): (Vec<Expr>, Vec<Expr>) = factors.into_iter().partition(is_rate_factor);
+        let c = join(coef, rest);
+        match groups.iter_mut().find(|(r, _)| *r == rates) {
+            Some((_, cs)) => cs.push(c),
+            None => groups.push((rates, vec![c])),
+        }
+    }
+    if groups.len() == ts.len() {
+        return e;
+    }
+    let terms: Vec<Expr> = groups
+        .into_iter()
+        .map(|(rates, cs)| {
+            let coef = if cs.len() == 1 { cas::to_expr(&cas::to_atom(&cs[0])) } else { factor_expr(&Expr::Add(cs)) };
+            product(coef, rates)
+        })
+        .collect();
+    if terms.len() == 1 {
+        terms.into_iter().next().unwrap()
+    } else {
+        Expr::Add(terms)
+    }
+}
+
+/// Symbolica's factorisation of a sum with few terms, where it prints shorter; other
+/// expressions as they are.
+fn factor_expr(e: &Expr) -> Expr {
+    let a = cas::to_atom(e);
+    let plain = cas::to_expr(&a);
+    match &e {
+        Expr::Add(ts) if ts.len() <= 40 => {
+            let f = cas::to_expr(&cas::factor(&a));
+            if f.to_string().len() < plain.to_string().len() {
+                f
+            } else {
+                plain
+            }
+        }
+        _ => plain,
+    }
+}
+
+/// coef · rates as one product.
+fn product(coef: Expr, rates: Vec<Expr>) -> Expr {
+    let mut fs = match coef {
+        Expr::Num(1, 1) if !rates.is_empty() => vec![],
+        Expr::Mul(fs) => fs,
+        other => vec![other],
+    };
+    fs.extend(rates);
+    if fs.len() == 1 {
+        fs.pop().unwrap()
+    } else {
+        Expr::Mul(fs)
+    }
+}
+
 /// A term split into its rational coefficient and its other factors.
 #[derive(Clone, Debug)]
 struct Term {

@@ -2,6 +2,8 @@
 //! Data goes to files (`-o`), messages to stderr; exit 1 for model errors, 2 for usage.
 
 mod check;
+mod derive;
+mod output;
 
 use std::process::ExitCode;
 
@@ -19,6 +21,8 @@ struct Cli {
 enum Command {
     /// Validate a model and print a short summary of it.
     Check(check::Args),
+    /// Derive kinematics, energies, equations of motion and the linear model; write them with `-o`.
+    Derive(derive::Args),
 }
 
 /// Parses the command line and runs the subcommand.
@@ -33,6 +37,7 @@ pub fn run() -> ExitCode {
     };
     match cli.command {
         Command::Check(a) => check::run(&a),
+        Command::Derive(a) => derive::run(&a),
     }
 }
 

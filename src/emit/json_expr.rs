@@ -90,8 +90,24 @@ pub fn fraction(fs: &[Expr]) -> (bool, Vec<Expr>, Vec<Expr>) {
     (negative, num, den)
 }
 
+/// The reading order of factors: numbers, symbols, functions, sums, velocities,
+/// accelerations (stable within each group).
+pub fn factor_rank(f: &Expr) -> u8 {
+    match f {
+        Expr::Num(..) => 0,
+        Expr::Sym(s) if s.ends_with("_ddot") => 5,
+        Expr::Sym(s) if s.ends_with("_dot") => 4,
+        Expr::Sym(_) => 1,
+        Expr::Pow(b, _) => factor_rank(b),
+        Expr::Fun(..) => 2,
+        Expr::Add(_) | Expr::Mul(_) => 3,
+    }
+}
+
 fn product(fs: &[Expr]) -> String {
-    let (negative, num, den) = fraction(fs);
+    let mut fs = fs.to_vec();
+    fs.sort_by_key(factor_rank);
+    let (negative, num, den) = fraction(&fs);
     let factors = |xs: &[Expr]| xs.iter().map(factor).collect::<Vec<_>>().join("*");
     let top = if num.is_empty() { "1".to_string() } else { factors(&num) };
     let mut out = if negative { format!("-{top}") } else { top };

@@ -248,6 +248,27 @@ pub fn from_str(text: &str) -> Result<Model, LoadError> {
     from_str_at(text, Path::new("<input>"))
 }
 
+/// Reads a model file and replaces its `linearize.point` by `point` (a JSON object of
+/// expressions) before validation, so problems in it are reported like the file's own.
+pub fn load_with_point(path: &Path, point: &str) -> Result<Model, LoadError> {
+    let text = std::fs::read_to_string(path).map_err(|source| LoadError::Read { path: path.to_path_buf(), source })?;
+    let mut j = json::parse(&text).map_err(|error| LoadError::Syntax { path: path.to_path_buf(), error })?;
+    let p = json::parse(point).map_err(|error| LoadError::Syntax { path: PathBuf::from("--point"), error })?;
+    if let json::Json::Object(members) = &mut j {
+        match members.iter_mut().find(|(k, _)| k == "linearize") {
+            Some((_, json::Json::Object(lin))) => match lin.iter_mut().find(|(k, _)| k == "point") {
+                Some((_, v)) => *v = p,
+                None => lin.push(("point".into(), p)),
+            },
+            _ => {
+                members.retain(|(k, _)| k != "linearize");
+                members.push(("linearize".into(), json::Json::Object(vec![("point".into(), p)])));
+            }
+        }
+    }
+    build::build(&j).map_err(|problems| LoadError::Invalid { path: path.to_path_buf(), problems })
+}
+
 fn from_str_at(text: &str, path: &Path) -> Result<Model, LoadError> {
     let j = json::parse(text).map_err(|error| LoadError::Syntax { path: path.to_path_buf(), error })?;
     build::build(&j).map_err(|problems| LoadError::Invalid { path: path.to_path_buf(), problems })

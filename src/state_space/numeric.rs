@@ -82,15 +82,9 @@ pub enum NumericError {
 impl fmt::Display for NumericError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            NumericError::DimensionMismatch {
-                matrix,
-                expected,
-                found,
-            } => write!(
-                f,
-                "matrix {matrix} is {}x{}, expected {}x{}",
-                found.0, found.1, expected.0, expected.1
-            ),
+            NumericError::DimensionMismatch { matrix, expected, found } => {
+                write!(f, "matrix {matrix} is {}x{}, expected {}x{}", found.0, found.1, expected.0, expected.1)
+            }
             NumericError::NonFinite { matrix } => {
                 write!(f, "matrix {matrix} contains a NaN or infinite entry")
             }
@@ -141,18 +135,9 @@ pub struct Modes {
     pub shapes: DMatrix<f64>,
 }
 
-fn check_shape(
-    matrix: &'static str,
-    a: &DMatrix<f64>,
-    rows: usize,
-    cols: usize,
-) -> Result<(), NumericError> {
+fn check_shape(matrix: &'static str, a: &DMatrix<f64>, rows: usize, cols: usize) -> Result<(), NumericError> {
     if a.nrows() != rows || a.ncols() != cols {
-        return Err(NumericError::DimensionMismatch {
-            matrix,
-            expected: (rows, cols),
-            found: (a.nrows(), a.ncols()),
-        });
+        return Err(NumericError::DimensionMismatch { matrix, expected: (rows, cols), found: (a.nrows(), a.ncols()) });
     }
     if a.iter().any(|x| !x.is_finite()) {
         return Err(NumericError::NonFinite { matrix });
@@ -218,14 +203,10 @@ pub fn state_space(
         return Err(NumericError::SingularMass);
     }
 
-    a.view_mut((0, dof), (dof, dof))
-        .copy_from(&DMatrix::identity(dof, dof));
-    a.view_mut((dof, 0), (dof, dof))
-        .copy_from(&(-sol.columns(0, dof)));
-    a.view_mut((dof, dof), (dof, dof))
-        .copy_from(&(-sol.columns(dof, dof)));
-    b.view_mut((dof, 0), (dof, inputs))
-        .copy_from(&sol.columns(2 * dof, inputs));
+    a.view_mut((0, dof), (dof, dof)).copy_from(&DMatrix::identity(dof, dof));
+    a.view_mut((dof, 0), (dof, dof)).copy_from(&(-sol.columns(0, dof)));
+    a.view_mut((dof, dof), (dof, dof)).copy_from(&(-sol.columns(dof, dof)));
+    b.view_mut((dof, 0), (dof, inputs)).copy_from(&sol.columns(2 * dof, inputs));
     Ok((a, b))
 }
 
@@ -251,19 +232,13 @@ pub fn discretize(a: &DMatrix<f64>, b: &DMatrix<f64>, dt: f64) -> (DMatrix<f64>,
     assert_eq!(a.ncols(), n, "discretize: A must be square");
     assert_eq!(b.nrows(), n, "discretize: B must have as many rows as A");
     if !dt.is_finite() || a.iter().chain(b.iter()).any(|x| !x.is_finite()) {
-        return (
-            DMatrix::from_element(n, n, f64::NAN),
-            DMatrix::from_element(n, m, f64::NAN),
-        );
+        return (DMatrix::from_element(n, n, f64::NAN), DMatrix::from_element(n, m, f64::NAN));
     }
     let mut aug = DMatrix::zeros(n + m, n + m);
     aug.view_mut((0, 0), (n, n)).copy_from(&(a * dt));
     aug.view_mut((0, n), (n, m)).copy_from(&(b * dt));
     let e = if n + m == 0 { aug } else { aug.exp() };
-    (
-        e.view((0, 0), (n, n)).into_owned(),
-        e.view((0, n), (n, m)).into_owned(),
-    )
+    (e.view((0, 0), (n, n)).into_owned(), e.view((0, n), (n, m)).into_owned())
 }
 
 /// Eigenvalue of the real Schur form: a real eigenvalue or a complex pair
@@ -359,18 +334,11 @@ fn zero_eigenvalue_multiplicity(a: &DMatrix<f64>) -> (usize, usize) {
             return (n, k);
         }
         power /= max;
-        let Some(svd) = power
-            .clone()
-            .try_svd(false, false, f64::EPSILON, 100 * n + 100)
-        else {
+        let Some(svd) = power.clone().try_svd(false, false, f64::EPSILON, 100 * n + 100) else {
             return (n - prev_rank, index);
         };
         let sigma_max = svd.singular_values.max();
-        let rank = svd
-            .singular_values
-            .iter()
-            .filter(|&&s| s > tol * sigma_max)
-            .count();
+        let rank = svd.singular_values.iter().filter(|&&s| s > tol * sigma_max).count();
         if rank == prev_rank {
             break;
         }
@@ -434,13 +402,7 @@ pub fn poles(a: &DMatrix<f64>) -> Vec<Pole> {
     if n == 0 {
         return Vec::new();
     }
-    let nan = vec![
-        Pole {
-            re: f64::NAN,
-            im: f64::NAN
-        };
-        n
-    ];
+    let nan = vec![Pole { re: f64::NAN, im: f64::NAN }; n];
     if a.iter().any(|x| !x.is_finite()) {
         return nan;
     }
@@ -461,12 +423,7 @@ pub fn poles(a: &DMatrix<f64>) -> Vec<Pole> {
         let norm = balanced.norm();
         let radius = 100.0 * f64::EPSILON.powf(1.0 / zero_index.max(1) as f64) * norm;
         let mut order: Vec<usize> = (0..eigs.len()).collect();
-        order.sort_by(|&i, &j| {
-            eigs[i]
-                .modulus()
-                .total_cmp(&eigs[j].modulus())
-                .then(i.cmp(&j))
-        });
+        order.sort_by(|&i, &j| eigs[i].modulus().total_cmp(&eigs[j].modulus()).then(i.cmp(&j)));
         let mut snapped = 0;
         for i in order {
             if snapped >= zero_mult {
@@ -491,18 +448,12 @@ pub fn poles(a: &DMatrix<f64>) -> Vec<Pole> {
     let mut out = Vec::with_capacity(n);
     for e in eigs {
         match e {
-            Eig::Real(re) => out.push(Pole {
-                re: snap(re),
-                im: 0.0,
-            }),
+            Eig::Real(re) => out.push(Pole { re: snap(re), im: 0.0 }),
             Eig::Pair(re, im) => {
                 let re = snap(re);
                 let im = snap(im);
                 out.push(Pole { re, im });
-                out.push(Pole {
-                    re,
-                    im: if im == 0.0 { 0.0 } else { -im },
-                });
+                out.push(Pole { re, im: if im == 0.0 { 0.0 } else { -im } });
             }
         }
     }
@@ -518,9 +469,7 @@ pub fn poles(a: &DMatrix<f64>) -> Vec<Pole> {
 pub fn is_stable(poles: &[Pole]) -> bool {
     let scale = poles.iter().map(|p| p.re.hypot(p.im)).fold(1.0, f64::max);
     let tol = STABILITY_TOL * scale;
-    poles
-        .iter()
-        .all(|p| p.re.is_finite() && p.im.is_finite() && p.re <= tol)
+    poles.iter().all(|p| p.re.is_finite() && p.im.is_finite() && p.re <= tol)
 }
 
 /// Natural frequency and damping ratio of each complex-conjugate pole pair.
@@ -534,17 +483,10 @@ pub fn pole_pairs(poles: &[Pole]) -> Vec<PolePair> {
         .filter(|p| p.im > 0.0)
         .map(|p| {
             let omega = p.re.hypot(p.im);
-            PolePair {
-                frequency_hz: omega / (2.0 * PI),
-                damping_ratio: -p.re / omega,
-            }
+            PolePair { frequency_hz: omega / (2.0 * PI), damping_ratio: -p.re / omega }
         })
         .collect();
-    out.sort_by(|a, b| {
-        a.frequency_hz
-            .total_cmp(&b.frequency_hz)
-            .then(a.damping_ratio.total_cmp(&b.damping_ratio))
-    });
+    out.sort_by(|a, b| a.frequency_hz.total_cmp(&b.frequency_hz).then(a.damping_ratio.total_cmp(&b.damping_ratio)));
     out
 }
 
@@ -587,49 +529,32 @@ pub fn modes(m: &DMatrix<f64>, k: &DMatrix<f64>) -> Result<Modes, NumericError> 
     let ms = symmetric_part("M", m)?;
     let ks = symmetric_part("K", k)?;
     if dof == 0 {
-        return Ok(Modes {
-            frequencies_hz: Vec::new(),
-            shapes: DMatrix::zeros(0, 0),
-        });
+        return Ok(Modes { frequencies_hz: Vec::new(), shapes: DMatrix::zeros(0, 0) });
     }
 
     let chol = Cholesky::new(ms.clone()).ok_or(NumericError::NotPositiveDefinite)?;
     let l = chol.l();
     // Y = L⁻¹ K L⁻ᵀ = L⁻¹ (L⁻¹ K)ᵀ for symmetric K.
-    let x = l
-        .solve_lower_triangular(&ks)
-        .ok_or(NumericError::NotPositiveDefinite)?;
-    let y = l
-        .solve_lower_triangular(&x.transpose())
-        .ok_or(NumericError::NotPositiveDefinite)?;
+    let x = l.solve_lower_triangular(&ks).ok_or(NumericError::NotPositiveDefinite)?;
+    let y = l.solve_lower_triangular(&x.transpose()).ok_or(NumericError::NotPositiveDefinite)?;
     let y = (&y + y.transpose()) * 0.5;
 
-    let eig = SymmetricEigen::try_new(y, f64::EPSILON, 100 * dof + 100)
-        .ok_or(NumericError::NoConvergence)?;
+    let eig = SymmetricEigen::try_new(y, f64::EPSILON, 100 * dof + 100).ok_or(NumericError::NoConvergence)?;
     let mut order: Vec<usize> = (0..dof).collect();
-    order.sort_by(|&i, &j| {
-        eig.eigenvalues[i]
-            .total_cmp(&eig.eigenvalues[j])
-            .then(i.cmp(&j))
-    });
+    order.sort_by(|&i, &j| eig.eigenvalues[i].total_cmp(&eig.eigenvalues[j]).then(i.cmp(&j)));
 
     let mut psi = DMatrix::zeros(dof, dof);
     for (col, &i) in order.iter().enumerate() {
         psi.set_column(col, &eig.eigenvectors.column(i));
     }
-    let mut shapes = l
-        .tr_solve_lower_triangular(&psi)
-        .ok_or(NumericError::NotPositiveDefinite)?;
+    let mut shapes = l.tr_solve_lower_triangular(&psi).ok_or(NumericError::NotPositiveDefinite)?;
 
     for j in 0..dof {
         let mut phi = shapes.column(j).into_owned();
         let modal_mass = (phi.transpose() * &ms * &phi)[(0, 0)];
         phi /= modal_mass.sqrt();
         let largest = phi.amax();
-        if let Some(lead) = phi
-            .iter()
-            .find(|x| x.abs() >= largest * (1.0 - SIGN_TIE_TOL))
-        {
+        if let Some(lead) = phi.iter().find(|x| x.abs() >= largest * (1.0 - SIGN_TIE_TOL)) {
             if *lead < 0.0 {
                 phi.neg_mut();
             }
@@ -658,10 +583,7 @@ pub fn modes(m: &DMatrix<f64>, k: &DMatrix<f64>) -> Result<Modes, NumericError> 
         })
         .collect();
 
-    Ok(Modes {
-        frequencies_hz,
-        shapes,
-    })
+    Ok(Modes { frequencies_hz, shapes })
 }
 
 /// Modal mass and stiffness matrices `(ΦᵀMΦ, ΦᵀKΦ)` of the mode shapes
@@ -671,11 +593,7 @@ pub fn modes(m: &DMatrix<f64>, k: &DMatrix<f64>) -> Result<Modes, NumericError> 
 /// # Panics
 ///
 /// If the dimensions of `m`, `k` and `shapes` do not fit together.
-pub fn modal_orthogonality(
-    m: &DMatrix<f64>,
-    k: &DMatrix<f64>,
-    shapes: &DMatrix<f64>,
-) -> (DMatrix<f64>, DMatrix<f64>) {
+pub fn modal_orthogonality(m: &DMatrix<f64>, k: &DMatrix<f64>, shapes: &DMatrix<f64>) -> (DMatrix<f64>, DMatrix<f64>) {
     let pt = shapes.transpose();
     (&pt * m * shapes, &pt * k * shapes)
 }
@@ -699,9 +617,7 @@ mod tests {
     /// State-space matrix of `M q̈ + C q̇ + K q = 0` (no G, N, one dummy input).
     fn system(m: &DMatrix<f64>, c: &DMatrix<f64>, k: &DMatrix<f64>) -> DMatrix<f64> {
         let n = m.nrows();
-        state_space(m, c, &zeros(n), k, &zeros(n), &DMatrix::zeros(n, 1))
-            .unwrap()
-            .0
+        state_space(m, c, &zeros(n), k, &zeros(n), &DMatrix::zeros(n, 1)).unwrap().0
     }
 
     /// Classical RK4 for ż = A z + B u with constant u.
@@ -784,25 +700,12 @@ mod tests {
         let m = mat(2, 2, &[1.0, 2.0, 2.0, 4.0]);
         let z = zeros(2);
         let f = DMatrix::zeros(2, 1);
-        assert_eq!(
-            state_space(&m, &z, &z, &z, &z, &f),
-            Err(NumericError::SingularMass)
-        );
+        assert_eq!(state_space(&m, &z, &z, &z, &z, &f), Err(NumericError::SingularMass));
         // Round-off singular: rank one up to 1e-17.
         let m = mat(2, 2, &[1.0, 0.1, 0.1, 0.01 + 1e-18]);
-        assert_eq!(
-            state_space(&m, &z, &z, &z, &z, &f),
-            Err(NumericError::SingularMass)
-        );
+        assert_eq!(state_space(&m, &z, &z, &z, &z, &f), Err(NumericError::SingularMass));
         let err = state_space(&DMatrix::identity(2, 2), &zeros(3), &z, &z, &z, &f).unwrap_err();
-        assert_eq!(
-            err,
-            NumericError::DimensionMismatch {
-                matrix: "C",
-                expected: (2, 2),
-                found: (3, 3)
-            }
-        );
+        assert_eq!(err, NumericError::DimensionMismatch { matrix: "C", expected: (2, 2), found: (3, 3) });
         assert_eq!(err.to_string(), "matrix C is 3x3, expected 2x2");
         let mut k = zeros(2);
         k[(0, 1)] = f64::NAN;
@@ -836,11 +739,7 @@ mod tests {
     fn overdamped_sdof_has_two_real_poles_and_no_pair() {
         // m s² + c s + k = 0 with c² > 4mk: s = (−c ± sqrt(c² − 4mk)) / 2m.
         let (m, c, k) = (1.0, 10.0, 9.0);
-        let p = poles(&system(
-            &mat(1, 1, &[m]),
-            &mat(1, 1, &[c]),
-            &mat(1, 1, &[k]),
-        ));
+        let p = poles(&system(&mat(1, 1, &[m]), &mat(1, 1, &[c]), &mat(1, 1, &[k])));
         assert_eq!(p.iter().map(|p| p.im).collect::<Vec<_>>(), vec![0.0, 0.0]);
         assert!(rel_err(p[0].re, -9.0) < 1e-13);
         assert!(rel_err(p[1].re, -1.0) < 1e-13);
@@ -956,13 +855,7 @@ mod tests {
     fn modal_orthogonality_gives_identity_and_diagonal_stiffness() {
         // Coupled (non-diagonal) mass matrix, as for a double pendulum.
         let m = mat(3, 3, &[4.0, 1.0, 0.5, 1.0, 3.0, 0.2, 0.5, 0.2, 2.0]);
-        let k = mat(
-            3,
-            3,
-            &[
-                900.0, -300.0, 0.0, -300.0, 500.0, -200.0, 0.0, -200.0, 200.0,
-            ],
-        );
+        let k = mat(3, 3, &[900.0, -300.0, 0.0, -300.0, 500.0, -200.0, 0.0, -200.0, 200.0]);
         let md = modes(&m, &k).unwrap();
         let (mm, kk) = modal_orthogonality(&m, &k, &md.shapes);
         let kmax = kk.amax();
@@ -981,11 +874,7 @@ mod tests {
             let res = (&k * phi - &m * phi * (w * w)).norm();
             assert!(res < 1e-11 * kmax);
             // Sign convention: largest-magnitude component positive.
-            let lead = phi
-                .iter()
-                .copied()
-                .max_by(|a, b| a.abs().total_cmp(&b.abs()))
-                .unwrap();
+            let lead = phi.iter().copied().max_by(|a, b| a.abs().total_cmp(&b.abs())).unwrap();
             assert!(lead > 0.0);
         }
         assert!(md.frequencies_hz.windows(2).all(|w| w[0] < w[1]));
@@ -995,15 +884,9 @@ mod tests {
     fn modes_reject_invalid_matrices() {
         let k = mat(2, 2, &[2.0, -1.0, -1.0, 2.0]);
         let indefinite = mat(2, 2, &[1.0, 2.0, 2.0, 1.0]);
-        assert_eq!(
-            modes(&indefinite, &k),
-            Err(NumericError::NotPositiveDefinite)
-        );
+        assert_eq!(modes(&indefinite, &k), Err(NumericError::NotPositiveDefinite));
         let asym = mat(2, 2, &[2.0, -1.0, 0.0, 2.0]);
-        assert_eq!(
-            modes(&DMatrix::identity(2, 2), &asym),
-            Err(NumericError::NotSymmetric { matrix: "K" })
-        );
+        assert_eq!(modes(&DMatrix::identity(2, 2), &asym), Err(NumericError::NotSymmetric { matrix: "K" }));
         // Round-off asymmetry is accepted (symmetric part used).
         let nearly = mat(2, 2, &[2.0, -1.0, -1.0 + 1e-15, 2.0]);
         let md = modes(&DMatrix::identity(2, 2), &nearly).unwrap();
@@ -1145,10 +1028,7 @@ mod tests {
         // that differ in the last bits (-1 vs -1.0000000000000002).
         for p in [&p1, &p2] {
             for (got, want) in p.iter().zip(&expected) {
-                assert!(
-                    (got.re - want.re).abs() < 1e-14 && (got.im - want.im).abs() < 1e-14,
-                    "{p:?}"
-                );
+                assert!((got.re - want.re).abs() < 1e-14 && (got.im - want.im).abs() < 1e-14, "{p:?}");
             }
             assert_eq!(p[1].re, p[3].re);
             assert_eq!(p[1].im, -p[3].im);
@@ -1190,19 +1070,10 @@ mod tests {
         // Relative to max|λ| = 1e3: 5e-7 is noise, 2e-6 is not.
         assert!(is_stable(&[Pole { re: 5e-7, im: 1e3 }]));
         assert!(!is_stable(&[Pole { re: 2e-6, im: 1e3 }]));
-        assert!(!is_stable(&[Pole {
-            re: f64::NAN,
-            im: 0.0
-        }]));
+        assert!(!is_stable(&[Pole { re: f64::NAN, im: 0.0 }]));
         assert!(is_stable(&[]));
-        assert!(!is_stable(&[Pole {
-            re: f64::INFINITY,
-            im: 0.0
-        }]));
-        assert_eq!(
-            poles(&DMatrix::zeros(3, 3)),
-            vec![Pole { re: 0.0, im: 0.0 }; 3]
-        );
+        assert!(!is_stable(&[Pole { re: f64::INFINITY, im: 0.0 }]));
+        assert_eq!(poles(&DMatrix::zeros(3, 3)), vec![Pole { re: 0.0, im: 0.0 }; 3]);
         assert_eq!(poles(&mat(1, 1, &[-4.0])), vec![Pole { re: -4.0, im: 0.0 }]);
         assert!(poles(&DMatrix::zeros(0, 0)).is_empty());
         let mut bad = DMatrix::identity(2, 2);

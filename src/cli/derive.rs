@@ -1,0 +1,87 @@
+//! `eomgen derive MODEL --emit FORMAT -o FILE`: run the pipeline and write one artifact.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::time::Instant;
+
+use eomgen::{emit, model, Method, Options};
+
+use super::output::{self, Written};
+
+/// What to emit.
+#[derive(Clone, Copy, Debug, clap::ValueEnum)]
+pub enum Emit {
+    /// The JSON document of MODEL_FORMAT.md (every section that applies).
+    Json,
+}
+
+/// Which derivation route gives M and h.
+#[derive(Clone, Copy, Debug, clap::ValueEnum)]
+pub enum Route {
+    /// Lagrange's equations of the second kind.
+    Lagrange,
+    /// Newton–Euler equations projected with the Jacobians.
+    Projection,
+}
+
+/// Arguments of `eomgen derive`.
+#[derive(clap::Args)]
+pub struct Args {
+    /// The model file (JSON, format eomgen/1).
+    model: PathBuf,
+    /// The output format.
+    #[arg(long, value_enum, default_value = "json")]
+    emit: Emit,
+    /// The output file (required: Symbolica's license banner goes to stdout).
+    #[arg(short = 'o', long = "output")]
+    output: PathBuf,
+    /// Time step Δt: adds the discrete-time matrices A_dis, B_dis.
+    #[arg(long)]
+    dt: Option<f64>,
+    /// Derivation route for M and h.
+    #[arg(long, value_enum, default_value = "lagrange")]
+    method: Route,
+    /// Linearization reference overriding the model's, as a JSON object, e.g. '{"phi": "0"}'.
+    #[arg(long, value_name = "JSON")]
+    point: Option<String>,
+}
+
+/// Runs the derivation and writes the output.
+pub fn run(args: &Args) -> ExitCode {
+    if let Some(dt) = args.dt.filter(|dt| !(dt.is_finite() && *dt > 0.0)) {
+        eprintln!("error: `--dt {dt}` must be a positive number of seconds");
+        return ExitCode::from(2);
+    }
+    let loaded = match &args.point {
+        None => model::load(&args.model),
+        Some(p) => model::load_with_point(&args.model, p),
+    };
+    let m = match loaded {
+        Ok(m) => m,
+        Err(e) => return super::fail(&e),
+    };
+    let options = Options {
+        method: match args.method {
+            Route::Lagrange => Method::Lagrange,
+            Route::Projection => Method::Projection,
+        },
+        dt: args.dt,
+    };
+    let start = Instant::now();
+    let name = m.name.clone();
+    let d = eomgen::derive(m, &options, &mut |stage| {
+        eprintln!("[{:>6.2} s] {name}: {stage}", start.elapsed().as_secs_f64())
+    });
+    for w in d.linearized.iter().flat_map(|l| &l.warnings).chain(d.numeric.iter().flat_map(|n| &n.warnings)) {
+        eprintln!("warning: {w}");
+    }
+    let text = match args.emit {
+        Emit::Json => emit::json::to_string(&d),
+    };
+    match output::write(&args.output, &text, &args.model) {
+        Ok(Written::Changed) => eprintln!("wrote `{}`", args.output.display()),
+        Ok(Written::Unchanged) => eprintln!("`{}` is up to date", args.output.display()),
+        Err(e) => return super::fail(&e),
+    }
+    ExitCode::SUCCESS
+}

@@ -1,0 +1,245 @@
+//! Linearization about a reference point or trajectory (notes 3.149–3.156):
+//! M Δq̈ + (C + G) Δq̇ + (K + N) Δq = F Δu, and the state space form (3.170–3.173).
+//!
+//! With Φ = h − Q, P = ∂Φ/∂q̇ and R = ∂Φ/∂q + ∂(M q̈_r)/∂q at the reference; C, G are
+//! the symmetric and skew parts of P, K, N those of R, F = ∂Q/∂u. q̇_r and q̈_r follow
+//! by differentiating q_r(t). The residual M q̈_r + h − Q at the reference is reported;
+//! a non-zero residual is a warning, not an error.
+//!
+//! Symbolic A and B are given when M at the reference is diagonal or f ≤ 2 (then M⁻¹
+//! is short); otherwise they are `null` and only the numeric section has them.
+
+use serde_json::{json, Value};
+use symbolica::atom::Atom;
+
+use crate::cas;
+use crate::emit::json::{matrix, vector};
+use crate::kinematics::{Kinematics, Matrix};
+use crate::lagrange::Eom;
+use crate::model::{Linearize, Model};
+use crate::simplify::simplify;
+
+/// The linear model at the reference.
+#[derive(Clone, Debug)]
+pub struct Linearized {
+    /// The coordinate names.
+    pub coordinates: Vec<String>,
+    /// q_r(t), one per coordinate.
+    pub reference: Vec<Atom>,
+    /// u_r(t), one per input.
+    pub reference_inputs: Vec<Atom>,
+    /// Whether M, C, G, K, N or F depend on t.
+    pub time_variant: bool,
+    /// M q̈_r + h − Q at the reference.
+    pub residual: Vec<Atom>,
+    /// M at the reference.
+    pub m: Matrix,
+    /// Symmetric part of P (damping).
+    pub c: Matrix,
+    /// Skew part of P (gyroscopic).
+    pub g: Matrix,
+    /// Symmetric part of R (stiffness).
+    pub k: Matrix,
+    /// Skew part of R (circulatory).
+    pub n: Matrix,
+    /// ∂Q/∂u, or the identity without inputs (u = ΔQ).
+    pub f: Matrix,
+    /// State matrix, where symbolic.
+    pub a: Option<Matrix>,
+    /// Input matrix, where symbolic.
+    pub b: Option<Matrix>,
+    /// [∂y/∂q, ∂y/∂q̇].
+    pub c_meas: Matrix,
+    /// ∂y/∂u.
+    pub d_meas: Matrix,
+    /// Things the user should know (e.g. the reference is not an equilibrium).
+    pub warnings: Vec<String>,
+}
+
+/// Linearizes the equations of motion about the model's (or a given) reference.
+pub fn derive(model: &Model, k: &Kinematics, eom: &Eom, lin: &Linearize) -> Linearized {
+    let s = &k.symbols;
+    let f = s.dof();
+    let t = &s.t;
+    let reference: Vec<Atom> = lin.point.iter().map(cas::to_atom).collect();
+    let reference_inputs: Vec<Atom> = lin.inputs.iter().map(cas::to_atom).collect();
+    let qd_r: Vec<Atom> = reference.iter().map(|x| simplify(&cas::d(x, t))).collect();
+    let qdd_r: Vec<Atom> = qd_r.iter().map(|x| simplify(&cas::d(x, t))).collect();
+    let mut at: Vec<(String, Atom)> = Vec::new();
+    for i in 0..f {
+        at.push((s.q[i].clone(), reference[i].clone()));
+        at.push((s.qd[i].clone(), qd_r[i].clone()));
+        at.push((s.qdd[i].clone(), qdd_r[i].clone()));
+    }
+    for (u, v) in model.inputs.iter().zip(&reference_inputs) {
+        at.push((u.clone(), v.clone()));
+    }
+    let here = |a: &Atom| simplify(&cas::subs(a, &at));
+    let phi: Vec<Atom> = (0..f).map(|i| &eom.h[i] - &eom.q[i]).collect();
+    let m_qdd: Vec<Atom> = (0..f).map(|i| crate::kinematics::dot(&eom.mass_matrix[i], &qdd_r)).collect();
+    let p: Matrix = (0..f).map(|i| (0..f).map(|j| here(&cas::d(&phi[i], &s.qd[j]))).collect()).collect();
+    let r: Matrix = (0..f)
+        .map(|i| (0..f).map(|j| here(&(cas::d(&phi[i], &s.q[j]) + cas::d(&m_qdd[i], &s.q[j])))).collect())
+        .collect();
+    let m: Matrix = eom.mass_matrix.iter().map(|row| row.iter().map(here).collect()).collect();
+    let fm: Matrix = if model.inputs.is_empty() {
+        (0..f).map(|i| (0..f).map(|j| Atom::num(i64::from(i == j))).collect()).collect()
+    } else {
+        (0..f).map(|i| model.inputs.iter().map(|u| here(&cas::d(&eom.q[i], u))).collect()).collect()
+    };
+    let residual: Vec<Atom> = (0..f).map(|i| here(&(&m_qdd[i] + &phi[i]))).collect();
+    let (c, g) = split(&p);
+    let (kk, n) = split(&r);
+    let time_variant = [&m, &c, &g, &kk, &n, &fm].iter().any(|x| x.iter().flatten().any(|e| cas::contains(e, t)));
+    let (a, b) = symbolic_state_space(&m, &c, &g, &kk, &n, &fm);
+    let (c_meas, d_meas) = measurement(model, s, &here);
+    let warnings = warnings(s, &residual, &reference, t);
+    Linearized {
+        coordinates: s.q.clone(),
+        reference,
+        reference_inputs,
+        time_variant,
+        residual,
+        m,
+        c,
+        g,
+        k: kk,
+        n,
+        f: fm,
+        a,
+        b,
+        c_meas,
+        d_meas,
+        warnings,
+    }
+}
+
+/// (symmetric part, skew part).
+fn split(p: &Matrix) -> (Matrix, Matrix) {
+    let f = p.len();
+    let sym = (0..f).map(|i| (0..f).map(|j| simplify(&((&p[i][j] + &p[j][i]) / Atom::num(2)))).collect()).collect();
+    let skew = (0..f).map(|i| (0..f).map(|j| simplify(&((&p[i][j] - &p[j][i]) / Atom::num(2)))).collect()).collect();
+    (sym, skew)
+}
+
+fn warnings(s: &crate::kinematics::Symbols, residual: &[Atom], reference: &[Atom], t: &str) -> Vec<String> {
+    let nonzero: Vec<String> = residual
+        .iter()
+        .enumerate()
+        .filter(|(_, r)| !r.is_zero())
+        .map(|(i, r)| format!("{}: {}", s.q[i], cas::to_expr(r)))
+        .collect();
+    if nonzero.is_empty() {
+        return vec![];
+    }
+    let what = if reference.iter().any(|x| cas::contains(x, t)) {
+        "the reference trajectory is not a solution of the equations of motion"
+    } else {
+        "the reference point is not an equilibrium"
+    };
+    vec![format!("{what}; residual M q̈_r + h − Q ≠ 0 ({})", nonzero.join("; "))]
+}
+
+fn is_diagonal(m: &Matrix) -> bool {
+    m.iter().enumerate().all(|(i, r)| r.iter().enumerate().all(|(j, x)| i == j || x.is_zero()))
+}
+
+/// M⁻¹ where it is short: diagonal M, or f ≤ 2 (adjugate over determinant).
+fn short_inverse(m: &Matrix) -> Option<Matrix> {
+    let f = m.len();
+    if is_diagonal(m) {
+        return Some(
+            (0..f)
+                .map(|i| (0..f).map(|j| if i == j { Atom::num(1) / &m[i][i] } else { Atom::new() }).collect())
+                .collect(),
+        );
+    }
+    if f == 2 {
+        let det = simplify(&(&m[0][0] * &m[1][1] - &m[0][1] * &m[1][0]));
+        let inv = |x: &Atom| x / &det;
+        return Some(vec![vec![inv(&m[1][1]), inv(&-&m[0][1])], vec![inv(&-&m[1][0]), inv(&m[0][0])]]);
+    }
+    None
+}
+
+fn mul(a: &Matrix, b: &Matrix) -> Matrix {
+    let cols = b.first().map_or(0, Vec::len);
+    a.iter()
+        .map(|row| {
+            (0..cols)
+                .map(|j| cas::cancel(&simplify(&row.iter().zip(b).fold(Atom::new(), |acc, (x, br)| acc + x * &br[j]))))
+                .collect()
+        })
+        .collect()
+}
+
+fn add(a: &Matrix, b: &Matrix) -> Matrix {
+    a.iter().zip(b).map(|(ra, rb)| ra.iter().zip(rb).map(|(x, y)| x + y).collect()).collect()
+}
+
+fn symbolic_state_space(
+    m: &Matrix,
+    c: &Matrix,
+    g: &Matrix,
+    k: &Matrix,
+    n: &Matrix,
+    fm: &Matrix,
+) -> (Option<Matrix>, Option<Matrix>) {
+    let Some(minv) = short_inverse(m) else { return (None, None) };
+    let f = m.len();
+    let neg = |x: Matrix| -> Matrix {
+        x.into_iter().map(|r| r.into_iter().map(|e| cas::cancel(&simplify(&-e))).collect()).collect()
+    };
+    let stiff = neg(mul(&minv, &add(k, n)));
+    let damp = neg(mul(&minv, &add(c, g)));
+    let inp = mul(&minv, fm);
+    let zero = || Atom::new();
+    let mut a = Vec::new();
+    for i in 0..f {
+        a.push((0..2 * f).map(|j| if j == f + i { Atom::num(1) } else { zero() }).collect());
+    }
+    for i in 0..f {
+        a.push(stiff[i].iter().chain(&damp[i]).cloned().collect());
+    }
+    let m_in = fm.first().map_or(0, Vec::len);
+    let mut b: Matrix = (0..f).map(|_| vec![zero(); m_in]).collect();
+    b.extend(inp);
+    (Some(a), Some(b))
+}
+
+fn measurement(model: &Model, s: &crate::kinematics::Symbols, here: &dyn Fn(&Atom) -> Atom) -> (Matrix, Matrix) {
+    let ys: Vec<Atom> = model.outputs.iter().map(|(_, e)| cas::to_atom(e)).collect();
+    let c = ys.iter().map(|y| s.q.iter().chain(&s.qd).map(|v| here(&cas::d(y, v))).collect()).collect();
+    let d = ys
+        .iter()
+        .map(|y| {
+            if model.inputs.is_empty() {
+                vec![Atom::new(); s.dof()]
+            } else {
+                model.inputs.iter().map(|u| here(&cas::d(y, u))).collect()
+            }
+        })
+        .collect();
+    (c, d)
+}
+
+/// The `linearized` section.
+pub fn to_json(l: &Linearized) -> Value {
+    let reference: serde_json::Map<String, Value> =
+        l.coordinates.iter().zip(&l.reference).map(|(q, r)| (q.clone(), crate::emit::json::expr(r))).collect();
+    let mut o = serde_json::Map::new();
+    o.insert("reference".into(), Value::Object(reference));
+    o.insert("time_variant".into(), json!(l.time_variant));
+    o.insert("residual".into(), vector(&l.residual));
+    for (key, m) in [("M", &l.m), ("C", &l.c), ("G", &l.g), ("K", &l.k), ("N", &l.n), ("F", &l.f)] {
+        o.insert(key.into(), matrix(m));
+    }
+    o.insert("A".into(), l.a.as_ref().map_or(Value::Null, matrix));
+    o.insert("B".into(), l.b.as_ref().map_or(Value::Null, matrix));
+    o.insert("C_meas".into(), matrix(&l.c_meas));
+    o.insert("D_meas".into(), matrix(&l.d_meas));
+    if !l.warnings.is_empty() {
+        o.insert("warnings".into(), json!(l.warnings));
+    }
+    Value::Object(o)
+}

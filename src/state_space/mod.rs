@@ -1,0 +1,121 @@
+//! State space and vibration analysis with the parameter defaults at t = 0 (notes
+//! 3.157–3.177, ch. 4–5): A, B, discrete-time A_dis, B_dis, poles, stability, natural
+//! frequencies and damping ratios per pole pair, undamped modes K φ = ω² M φ.
+
+pub mod numeric;
+
+use nalgebra::DMatrix;
+use serde_json::{json, Map, Value};
+
+use crate::emit::json::number;
+use crate::eval::Env;
+use crate::kinematics::Matrix;
+use crate::linearize::Linearized;
+use crate::model::Model;
+use numeric::{Modes, Pole, PolePair};
+
+/// The numeric linear model and its analysis.
+#[derive(Clone, Debug)]
+pub struct Numeric {
+    /// M, C, G, K, N, F with the defaults at t = 0.
+    pub matrices: Vec<(&'static str, DMatrix<f64>)>,
+    /// A and B, when M is regular.
+    pub state_space: Option<(DMatrix<f64>, DMatrix<f64>)>,
+    /// Eigenvalues of A.
+    pub poles: Vec<Pole>,
+    /// No pole with positive real part.
+    pub stable: bool,
+    /// One per complex-conjugate pair, ascending frequency.
+    pub pairs: Vec<PolePair>,
+    /// Undamped modes, when M is positive definite.
+    pub modes: Option<Modes>,
+    /// (Δt, A_dis, B_dis) when a time step was asked for.
+    pub discrete: Option<(f64, DMatrix<f64>, DMatrix<f64>)>,
+    /// What could not be computed, and why.
+    pub warnings: Vec<String>,
+}
+
+/// Evaluates a symbolic matrix.
+pub fn evaluate(env: &Env, m: &Matrix) -> DMatrix<f64> {
+    let rows = m.len();
+    let cols = m.first().map_or(0, Vec::len);
+    DMatrix::from_fn(rows, cols, |i, j| env.num(&m[i][j]))
+}
+
+/// The numeric section for a linearization; `dt` adds the discrete-time matrices.
+pub fn derive(model: &Model, l: &Linearized, dt: Option<f64>) -> Numeric {
+    let env = Env::defaults(model);
+    let get = |m: &Matrix| evaluate(&env, m);
+    let (m, c, g, k, n, f) = (get(&l.m), get(&l.c), get(&l.g), get(&l.k), get(&l.n), get(&l.f));
+    let mut warnings = Vec::new();
+    let state_space = match numeric::state_space(&m, &c, &g, &k, &n, &f) {
+        Ok(ab) => Some(ab),
+        Err(e) => {
+            warnings.push(format!("no state space form: {e}"));
+            None
+        }
+    };
+    let poles = state_space.as_ref().map(|(a, _)| numeric::poles(a)).unwrap_or_default();
+    let modes = match numeric::modes(&m, &k) {
+        Ok(md) => Some(md),
+        Err(e) => {
+            warnings.push(format!("no modes: {e}"));
+            None
+        }
+    };
+    let discrete = match (dt, &state_space) {
+        (Some(dt), Some((a, b))) => {
+            let (ad, bd) = numeric::discretize(a, b, dt);
+            Some((dt, ad, bd))
+        }
+        _ => None,
+    };
+    Numeric {
+        stable: numeric::is_stable(&poles),
+        pairs: numeric::pole_pairs(&poles),
+        matrices: vec![("M", m), ("C", c), ("G", g), ("K", k), ("N", n), ("F", f)],
+        state_space,
+        poles,
+        modes,
+        discrete,
+        warnings,
+    }
+}
+
+/// A numeric matrix as rows of numbers.
+pub fn rows(m: &DMatrix<f64>) -> Value {
+    Value::Array((0..m.nrows()).map(|i| Value::Array((0..m.ncols()).map(|j| number(m[(i, j)])).collect())).collect())
+}
+
+/// The `numeric` section.
+pub fn to_json(n: &Numeric) -> Value {
+    let mut o = Map::new();
+    for (name, m) in &n.matrices {
+        o.insert((*name).into(), rows(m));
+    }
+    let (a, b) = match &n.state_space {
+        Some((a, b)) => (rows(a), rows(b)),
+        None => (Value::Null, Value::Null),
+    };
+    o.insert("A".into(), a);
+    o.insert("B".into(), b);
+    o.insert("poles".into(), Value::Array(n.poles.iter().map(|p| json!([number(p.re), number(p.im)])).collect()));
+    o.insert("stable".into(), json!(n.stable));
+    o.insert("natural_frequencies_hz".into(), n.pairs.iter().map(|p| number(p.frequency_hz)).collect());
+    o.insert("damping_ratios".into(), n.pairs.iter().map(|p| number(p.damping_ratio)).collect());
+    if let Some(md) = &n.modes {
+        o.insert(
+            "modes".into(),
+            json!({"frequencies_hz": md.frequencies_hz.iter().map(|x| number(*x)).collect::<Vec<_>>(), "shapes": rows(&md.shapes)}),
+        );
+    }
+    if let Some((dt, ad, bd)) = &n.discrete {
+        o.insert("dt".into(), number(*dt));
+        o.insert("A_dis".into(), rows(ad));
+        o.insert("B_dis".into(), rows(bd));
+    }
+    if !n.warnings.is_empty() {
+        o.insert("warnings".into(), json!(n.warnings));
+    }
+    Value::Object(o)
+}
