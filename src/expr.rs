@@ -13,7 +13,7 @@
 /// - a quotient is a `Mul` with a `Pow(x, Num(-k, 1))` factor; a square root is
 ///   `Pow(x, Num(1, 2))`;
 /// - function names are `sin`, `cos`, `tan`, `exp`, `log`.
-#[derive(Clone, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+#[derive(Clone, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, serde::Serialize, serde::Deserialize)]
 pub enum Expr {
     /// The rational number `n/d`.
     Num(i128, i128),

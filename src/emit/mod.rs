@@ -1,5 +1,6 @@
 //! Emitters: JSON, Rust and LaTeX, each with an expression printer over [`crate::expr::Expr`].
 
+pub mod ir;
 pub mod json;
 pub mod json_expr;
 pub mod latex_expr;

@@ -1,0 +1,212 @@
+//! The derivation as plain data for the emitters: every expression an [`Expr`] in
+//! its presentation form, every number an `f64`. The Rust and LaTeX emitters work on
+//! this alone, so they need no computer algebra.
+
+use serde::{Deserialize, Serialize};
+use symbolica::atom::Atom;
+
+use crate::expr::Expr;
+use crate::kinematics::Matrix;
+use crate::simplify::present;
+use crate::Derivation;
+
+/// A matrix of expressions, rows.
+pub type ExprMatrix = Vec<Vec<Expr>>;
+
+/// Everything an emitter needs.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct Doc {
+    /// Model name (an identifier).
+    pub name: String,
+    /// Free text.
+    pub description: String,
+    /// The time symbol.
+    pub time: String,
+    /// q.
+    pub coordinates: Vec<String>,
+    /// q̇ names (`q_dot`).
+    pub velocities: Vec<String>,
+    /// q̈ names (`q_ddot`).
+    pub accelerations: Vec<String>,
+    /// Parameters with defaults, in model order.
+    pub parameters: Vec<(String, f64)>,
+    /// Inputs u.
+    pub inputs: Vec<String>,
+    /// The model's LaTeX spellings of names.
+    pub latex_names: Vec<(String, String)>,
+    /// Bodies in model order.
+    pub bodies: Vec<BodyDoc>,
+    /// T.
+    pub kinetic: Expr,
+    /// V.
+    pub potential: Expr,
+    /// D.
+    pub dissipation: Expr,
+    /// M(q).
+    pub mass_matrix: ExprMatrix,
+    /// h(q, q̇, t).
+    pub h: Vec<Expr>,
+    /// Q(q, q̇, t, u).
+    pub generalized_forces: Vec<Expr>,
+    /// The linear model, if any.
+    pub linear: Option<LinearDoc>,
+    /// Its numeric analysis, if any.
+    pub numeric: Option<NumericDoc>,
+}
+
+/// A body's kinematics.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct BodyDoc {
+    /// Name.
+    pub name: String,
+    /// r_S.
+    pub position: Vec<Expr>,
+    /// J_rq, 3×f.
+    pub jacobian: ExprMatrix,
+    /// ∂r/∂t.
+    pub jacobian_t: Vec<Expr>,
+    /// K_rq, 3×f(f+1)/2.
+    pub k_matrix: ExprMatrix,
+    /// v_S.
+    pub velocity: Vec<Expr>,
+    /// A_IK, if the body has a frame.
+    pub rotation: Option<ExprMatrix>,
+    /// I ω, if the body has a frame.
+    pub angular_velocity: Option<Vec<Expr>>,
+    /// K ω, if the body has a frame.
+    pub angular_velocity_body: Option<Vec<Expr>>,
+}
+
+/// The linear model.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct LinearDoc {
+    /// q_r(t).
+    pub reference: Vec<Expr>,
+    /// Whether the matrices depend on t.
+    pub time_variant: bool,
+    /// M q̈_r + h − Q at the reference.
+    pub residual: Vec<Expr>,
+    /// M, C, G, K, N, F.
+    pub m: ExprMatrix,
+    /// C.
+    pub c: ExprMatrix,
+    /// G.
+    pub g: ExprMatrix,
+    /// K.
+    pub k: ExprMatrix,
+    /// N.
+    pub n: ExprMatrix,
+    /// F (f×m, or f×f identity without inputs).
+    pub f: ExprMatrix,
+    /// A, where symbolic.
+    pub a: Option<ExprMatrix>,
+    /// B, where symbolic.
+    pub b: Option<ExprMatrix>,
+    /// Output names, in order.
+    pub outputs: Vec<String>,
+    /// C_meas.
+    pub c_meas: ExprMatrix,
+    /// D_meas.
+    pub d_meas: ExprMatrix,
+    /// Warnings.
+    pub warnings: Vec<String>,
+}
+
+/// Numbers of the linear model (defaults, t = 0).
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct NumericDoc {
+    /// Eigenvalues of A as (re, im).
+    pub poles: Vec<(f64, f64)>,
+    /// No pole with positive real part.
+    pub stable: bool,
+    /// Per pole pair: (frequency in Hz, damping ratio).
+    pub pairs: Vec<(f64, f64)>,
+    /// Undamped natural frequencies in Hz.
+    pub mode_frequencies_hz: Vec<f64>,
+    /// Mass-normalised mode shapes, rows = coordinates, columns = modes.
+    pub mode_shapes: Vec<Vec<f64>>,
+}
+
+fn v(xs: &[Atom]) -> Vec<Expr> {
+    xs.iter().map(present).collect()
+}
+
+fn m(xs: &Matrix) -> ExprMatrix {
+    xs.iter().map(|r| v(r)).collect()
+}
+
+fn m3(xs: &[[Atom; 3]; 3]) -> ExprMatrix {
+    xs.iter().map(|r| v(r)).collect()
+}
+
+/// The plain-data form of a derivation.
+pub fn doc(d: &Derivation) -> Doc {
+    let model = &d.model;
+    let s = &d.kinematics.symbols;
+    let bodies = d
+        .kinematics
+        .bodies
+        .iter()
+        .map(|b| BodyDoc {
+            name: b.name.clone(),
+            position: v(&b.point.position),
+            jacobian: m(&b.point.jacobian),
+            jacobian_t: v(&b.point.jacobian_t),
+            k_matrix: m(&b.point.k_matrix),
+            velocity: v(&b.point.velocity),
+            rotation: b.rotation.as_ref().map(|r| m3(&r.a_ik)),
+            angular_velocity: b.rotation.as_ref().map(|r| v(&r.omega)),
+            angular_velocity_body: b.rotation.as_ref().map(|r| v(&r.omega_body)),
+        })
+        .collect();
+    let linear = d.linearized.as_ref().map(|l| LinearDoc {
+        reference: v(&l.reference),
+        time_variant: l.time_variant,
+        residual: v(&l.residual),
+        m: m(&l.m),
+        c: m(&l.c),
+        g: m(&l.g),
+        k: m(&l.k),
+        n: m(&l.n),
+        f: m(&l.f),
+        a: l.a.as_ref().map(m),
+        b: l.b.as_ref().map(m),
+        outputs: model.outputs.iter().map(|(n, _)| n.clone()).collect(),
+        c_meas: m(&l.c_meas),
+        d_meas: m(&l.d_meas),
+        warnings: l.warnings.clone(),
+    });
+    let numeric = d.numeric.as_ref().map(|n| NumericDoc {
+        poles: n.poles.iter().map(|p| (p.re, p.im)).collect(),
+        stable: n.stable,
+        pairs: n.pairs.iter().map(|p| (p.frequency_hz, p.damping_ratio)).collect(),
+        mode_frequencies_hz: n.modes.as_ref().map(|md| md.frequencies_hz.clone()).unwrap_or_default(),
+        mode_shapes: n
+            .modes
+            .as_ref()
+            .map(|md| {
+                (0..md.shapes.nrows()).map(|i| (0..md.shapes.ncols()).map(|j| md.shapes[(i, j)]).collect()).collect()
+            })
+            .unwrap_or_default(),
+    });
+    Doc {
+        name: model.name.clone(),
+        description: model.description.clone(),
+        time: model.time.clone(),
+        coordinates: s.q.clone(),
+        velocities: s.qd.clone(),
+        accelerations: s.qdd.clone(),
+        parameters: model.parameters.clone(),
+        inputs: model.inputs.clone(),
+        latex_names: model.latex.clone(),
+        bodies,
+        kinetic: present(&d.energies.kinetic),
+        potential: present(&d.energies.potential),
+        dissipation: present(&d.energies.dissipation),
+        mass_matrix: m(&d.eom.mass_matrix),
+        h: v(&d.eom.h),
+        generalized_forces: v(&d.eom.q),
+        linear,
+        numeric,
+    }
+}
