@@ -323,7 +323,11 @@ impl Builder {
         let p = match nearest(name, known.iter().copied()) {
             Some(n) => p.hint(format!("did you mean `{n}`?")),
             None if known.is_empty() => p.hint(format!("the model declares no {what}")),
-            None => p.hint(format!("the {what}s are {}", list(known))),
+            None => p.hint(format!(
+                "the {} are {}",
+                if what == "body" { "bodies".into() } else { format!("{what}s") },
+                list(known)
+            )),
         };
         self.r.push(p);
     }

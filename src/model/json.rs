@@ -54,7 +54,30 @@ pub struct SyntaxError {
 pub fn parse(text: &str) -> Result<Json, SyntaxError> {
     let mut de = serde_json::Deserializer::from_str(text);
     let value = Json::deserialize(&mut de).and_then(|v| de.end().map(|()| v));
-    value.map_err(|e| SyntaxError { line: e.line(), column: e.column(), message: strip_position(&e.to_string()) })
+    value.map_err(|e| {
+        let mut message = strip_position(&e.to_string());
+        if let Some(word) = non_finite_at(text, e.line(), e.column()) {
+            message = format!("`{word}` is not a JSON number (numbers in a model must be finite)");
+        }
+        SyntaxError { line: e.line(), column: e.column(), message }
+    })
+}
+
+/// `NaN`, `Infinity` or `-Infinity` where serde_json stopped, if that is what stands there.
+fn non_finite_at(text: &str, line: usize, column: usize) -> Option<&'static str> {
+    let chars: Vec<char> = text.lines().nth(line.checked_sub(1)?)?.chars().collect();
+    let at = column.saturating_sub(1).min(chars.len().saturating_sub(1));
+    let is_word = |c: char| c.is_ascii_alphabetic() || c == '-';
+    let mut lo = at;
+    while lo > 0 && is_word(chars[lo - 1]) {
+        lo -= 1;
+    }
+    let mut hi = lo;
+    while hi < chars.len() && is_word(chars[hi]) {
+        hi += 1;
+    }
+    let word: String = chars[lo..hi].iter().collect();
+    ["NaN", "Infinity", "-Infinity"].into_iter().find(|w| word == *w)
 }
 
 /// serde_json appends " at line L column C"; the position is reported separately.
@@ -155,7 +178,11 @@ mod tests {
     #[test]
     fn overflow_and_nan_are_errors() {
         assert_eq!(parse("[1e400]").unwrap_err().message, "number out of range");
-        assert!(parse("[NaN]").is_err());
-        assert!(parse("[Infinity]").is_err());
+        assert_eq!(
+            parse("[NaN]").unwrap_err().message,
+            "`NaN` is not a JSON number (numbers in a model must be finite)"
+        );
+        assert!(parse("[Infinity]").unwrap_err().message.starts_with("`Infinity`"));
+        assert!(parse("[1, -Infinity]").unwrap_err().message.starts_with("`-Infinity`"));
     }
 }

@@ -45,7 +45,7 @@ pub fn nearest<'a>(name: &str, known: impl IntoIterator<Item = &'a str>) -> Opti
     known
         .into_iter()
         .map(|k| (edit_distance(name, k), k))
-        .filter(|(d, _)| *d <= 3 && *d < name.len().max(2))
+        .filter(|(d, _)| *d < name.chars().count() && *d <= (name.chars().count() / 3).max(1))
         .min_by_key(|(d, _)| *d)
         .map(|(_, k)| k)
 }
@@ -76,6 +76,8 @@ mod tests {
         assert_eq!(nearest("coordinate", ["coordinates", "bodies"]), Some("coordinates"));
         assert_eq!(nearest("masss", ["mass", "name"]), Some("mass"));
         assert_eq!(nearest("zzzzzz", ["mass", "name"]), None);
+        assert_eq!(nearest("x", ["m"]), None);
+        assert_eq!(nearest("phi", ["psi"]), Some("psi"));
     }
 
     #[test]

@@ -76,7 +76,9 @@ impl Reader {
         }
         for r in required {
             if !members.iter().any(|(k, _)| k == r) {
-                self.push(Problem::new(path, format!("missing required field `{r}`")));
+                let p = Problem::new(path, format!("missing required field `{r}`"));
+                let p = if path.is_empty() { p.hint("every model has `name`, `coordinates` and `bodies`") } else { p };
+                self.push(p);
             }
         }
         Some(Fields { members, path: path.to_string() })

@@ -1,0 +1,172 @@
+//! The command line, run as a child process. This test binary never calls Symbolica
+//! itself: a restricted Symbolica instance allows one process per user, so the CLI
+//! children must be the only ones.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn eomgen(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_eomgen")).args(args).output().expect("the binary runs")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn example(name: &str) -> String {
+    format!("{}/examples/models/{name}.json", env!("CARGO_MANIFEST_DIR"))
+}
+
+fn temp_dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("eomgen-cli-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+#[test]
+fn help_and_version() {
+    for args in [&["--help"][..], &["--version"], &["check", "--help"], &["derive", "--help"]] {
+        let o = eomgen(args);
+        assert!(o.status.success(), "{args:?}: {}", stderr(&o));
+    }
+    assert!(String::from_utf8_lossy(&eomgen(&["--version"]).stdout).starts_with("eomgen "));
+    let help = String::from_utf8_lossy(&eomgen(&["derive", "--help"]).stdout).into_owned();
+    assert!(help.contains("--emit") && help.contains("--dt") && help.contains("--output"));
+}
+
+#[test]
+fn usage_errors_exit_2() {
+    assert_eq!(eomgen(&[]).status.code(), Some(2));
+    assert_eq!(eomgen(&["check"]).status.code(), Some(2));
+    assert_eq!(eomgen(&["derive", &example("double_pendulum")]).status.code(), Some(2), "-o is required");
+    assert_eq!(eomgen(&["frobnicate"]).status.code(), Some(2));
+    let o = eomgen(&["derive", &example("double_pendulum"), "-o", "/tmp/x.json", "--dt", "0"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("`--dt 0` must be a positive number"));
+}
+
+#[test]
+fn check_accepts_every_example() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/models");
+    for f in std::fs::read_dir(dir).unwrap() {
+        let p = f.unwrap().path();
+        let o = eomgen(&["check", p.to_str().unwrap()]);
+        assert!(o.status.success(), "{}: {}", p.display(), stderr(&o));
+        assert!(stderr(&o).contains(": valid"));
+    }
+}
+
+#[test]
+fn check_reports_all_problems_with_exit_1() {
+    let d = temp_dir("bad");
+    let p = d.join("bad.json");
+    std::fs::write(
+        &p,
+        r#"{"name": "a", "coordinates": ["x"], "bodies": [{"name": "b", "mass": "m", "position": ["x", "y", "0"]}]}"#,
+    )
+    .unwrap();
+    let o = eomgen(&["check", p.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1));
+    let e = stderr(&o);
+    assert!(e.contains("(2 problems)"), "{e}");
+    assert!(e.contains("- `bodies[0].mass`: unknown symbol `m`"), "{e}");
+    assert!(e.contains("- `bodies[0].position[1]`: unknown symbol `y`"), "{e}");
+    let o = eomgen(&["check", "no/such/file.json"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert_eq!(stderr(&o), "error: cannot read `no/such/file.json`: No such file or directory (os error 2)\n");
+}
+
+fn derive_json(name: &str, out: &Path, extra: &[&str]) -> serde_json::Value {
+    let ex = example(name);
+    let mut args = vec!["derive", &ex, "--emit", "json", "-o", out.to_str().unwrap()];
+    args.extend_from_slice(extra);
+    let o = eomgen(&args);
+    assert!(o.status.success(), "{name}: {}", stderr(&o));
+    serde_json::from_str(&std::fs::read_to_string(out).unwrap()).unwrap()
+}
+
+#[test]
+fn derive_writes_the_sections_that_apply() {
+    let d = temp_dir("sections");
+    let dp = derive_json("double_pendulum", &d.join("dp.json"), &[]);
+    assert_eq!(dp["format"], "eomgen/1");
+    assert_eq!(dp["coordinates"], serde_json::json!(["phi1", "phi2"]));
+    for key in ["kinematics", "energy", "eom", "linearized", "numeric"] {
+        assert!(dp.get(key).is_some(), "missing {key}");
+    }
+    assert!(dp["kinematics"]["bodies"]["mass1"].get("rotation").is_none(), "a particle has no rotation keys");
+    let sp = derive_json("spherical_pendulum_lt", &d.join("sp.json"), &[]);
+    assert!(sp.get("linearized").is_none() && sp.get("numeric").is_none(), "no linearize, no such sections");
+    let roll = derive_json("rotating_roll", &d.join("roll.json"), &[]);
+    assert!(roll["kinematics"]["bodies"]["roll"].get("rotation_jacobian").is_some());
+}
+
+#[test]
+fn derive_options_dt_and_point() {
+    let d = temp_dir("options");
+    let j = derive_json("spring_mass_damper", &d.join("smd.json"), &["--dt", "0.01"]);
+    assert_eq!(j["numeric"]["dt"], 0.01);
+    assert_eq!(j["numeric"]["A_dis"].as_array().unwrap().len(), 2);
+    let up = derive_json("cart_pole", &d.join("up.json"), &[]);
+    assert_eq!(up["numeric"]["stable"], false);
+    let down = derive_json("cart_pole", &d.join("down.json"), &["--point", r#"{"x": "0", "phi": "pi"}"#]);
+    assert_eq!(down["numeric"]["stable"], true);
+    let o = eomgen(&[
+        "derive",
+        &example("cart_pole"),
+        "-o",
+        d.join("bad.json").to_str().unwrap(),
+        "--point",
+        r#"{"x": "q"}"#,
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("`linearize.point.x`: unknown symbol `q`"), "{}", stderr(&o));
+}
+
+#[test]
+fn derive_is_deterministic_and_writes_only_when_changed() {
+    let d = temp_dir("determinism");
+    let (a, b) = (d.join("a.json"), d.join("b.json"));
+    derive_json("rotating_roll", &a, &[]);
+    derive_json("rotating_roll", &b, &[]);
+    assert_eq!(std::fs::read(&a).unwrap(), std::fs::read(&b).unwrap());
+    let o = eomgen(&["derive", &example("rotating_roll"), "-o", a.to_str().unwrap()]);
+    assert!(stderr(&o).contains("is up to date"), "{}", stderr(&o));
+}
+
+#[test]
+fn failures_leave_no_partial_file_and_never_touch_the_model() {
+    let d = temp_dir("failures");
+    let bad = d.join("bad.json");
+    std::fs::write(&bad, r#"{"name": "a"}"#).unwrap();
+    let out = d.join("out.json");
+    assert_eq!(eomgen(&["derive", bad.to_str().unwrap(), "-o", out.to_str().unwrap()]).status.code(), Some(1));
+    assert!(!out.exists(), "no output after a model error");
+    let model = d.join("model.json");
+    std::fs::copy(example("spring_mass_damper"), &model).unwrap();
+    let before = std::fs::read(&model).unwrap();
+    let o = eomgen(&["derive", model.to_str().unwrap(), "-o", model.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("refusing to overwrite the model file"));
+    assert_eq!(std::fs::read(&model).unwrap(), before);
+    let o = eomgen(&["derive", model.to_str().unwrap(), "-o", "/nonexistent-dir/out.json"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("cannot write `/nonexistent-dir/out.json`"), "{}", stderr(&o));
+    let leftovers: Vec<_> = std::fs::read_dir(&d)
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .filter(|n| n.to_string_lossy().ends_with(".tmp"))
+        .collect();
+    assert!(leftovers.is_empty(), "temporary files left: {leftovers:?}");
+}
+
+#[test]
+fn derive_reports_progress_on_stderr() {
+    let d = temp_dir("progress");
+    let o = eomgen(&["derive", &example("double_pendulum"), "-o", d.join("x.json").to_str().unwrap()]);
+    let e = stderr(&o);
+    for stage in ["kinematics", "energies", "equations of motion", "linearization", "state space"] {
+        assert!(e.contains(&format!("double_pendulum: {stage}")), "{e}");
+    }
+}

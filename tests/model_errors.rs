@@ -1,0 +1,229 @@
+//! Every kind of bad model input gets its exact message (JSON path, what, hint).
+//! These tests need no computer algebra: validation happens before derivation.
+
+use eomgen::model;
+
+/// The full error text for a model given as JSON text.
+fn error(json: &str) -> String {
+    match model::from_str(json) {
+        Ok(_) => panic!("the model was accepted"),
+        Err(e) => e.to_string(),
+    }
+}
+
+const BODY: &str = r#""bodies": [{"name": "b", "mass": "m", "position": ["x", "0", "0"]}]"#;
+
+/// A valid model with `extra` fields spliced in (JSON members, comma-separated).
+fn with(extra: &str) -> String {
+    let sep = if extra.is_empty() { "" } else { ", " };
+    format!(r#"{{"name": "a", "coordinates": ["x"], "parameters": {{"m": 1}}, {BODY}{sep}{extra}}}"#)
+}
+
+macro_rules! bad {
+    ($name:ident, $json:expr, $expected:expr) => {
+        #[test]
+        fn $name() {
+            assert_eq!(error(&$json), $expected);
+        }
+    };
+}
+
+#[test]
+fn the_base_model_is_valid() {
+    model::from_str(&with("")).unwrap();
+}
+
+bad!(
+    malformed_json_has_line_and_column,
+    "{\"name\": \"a\",\n  \"coordinates\": [\"x\",]\n}",
+    "`<input>` is not valid JSON: trailing comma at line 2 column 23"
+);
+
+bad!(
+    duplicate_key,
+    with(r#""gravity": ["0", "0", "0"], "gravity": ["0", "0", "0"]"#),
+    "`<input>` is not valid JSON: duplicate key `gravity` at line 1 column 166"
+);
+
+bad!(
+    unknown_field_with_the_nearest_name,
+    with(r#""gravty": ["0", "0", "-g"]"#),
+    "`<input>` is not a valid eomgen/1 model (1 problem):\n- `gravty`: unknown field `gravty`\n   hint: did you mean `gravity`?"
+);
+
+bad!(
+    unknown_body_field,
+    r#"{"name": "a", "coordinates": ["x"], "bodies": [{"name": "b", "mas": "1", "position": ["x", "0", "0"]}]}"#,
+    "`<input>` is not a valid eomgen/1 model (2 problems):\n- `bodies[0].mas`: unknown field `mas`\n   hint: did you mean `mass`?\n- `bodies[0]`: missing required field `mass`"
+);
+
+bad!(
+    missing_required_field,
+    format!(r#"{{"name": "a", "parameters": {{"m": 1}}, "bodies": []}}"#),
+    "`<input>` is not a valid eomgen/1 model (2 problems):\n- missing required field `coordinates`\n   hint: every model has `name`, `coordinates` and `bodies`\n- `bodies`: a model needs at least one body"
+);
+
+bad!(
+    wrong_types,
+    r#"{"name": "a", "coordinates": ["x"], "parameters": {"m": "1"}, "bodies": [{"name": "b", "mass": 1, "position": ["x", "0", "0"]}]}"#,
+    "`<input>` is not a valid eomgen/1 model (2 problems):\n- `parameters.m`: expected a number, found a string\n- `bodies[0].mass`: expected an expression (a JSON string), found a number\n   hint: write expressions as JSON strings, e.g. \"0.5\""
+);
+
+bad!(
+    expression_that_does_not_parse,
+    with(r#""potential": ["1/2*m*x^", "sin(x"]"#),
+    "`<input>` is not a valid eomgen/1 model (2 problems):\n- `potential[0]`: cannot parse `1/2*m*x^`: the expression ends where an operand was expected (column 9)\n- `potential[1]`: cannot parse `sin(x`: missing `)` for the `(` at column 4 (column 6)"
+);
+
+bad!(
+    unknown_symbol_and_function,
+    with(r#""potential": "k*x^2 + f(x)", "dissipation": "c*x_dot^2""#),
+    "`<input>` is not a valid eomgen/1 model (2 problems):\n- `potential`: cannot parse `k*x^2 + f(x)`: unknown function `f` (the functions are sin, cos, tan, exp, log, sqrt) (column 9)\n- `dissipation`: unknown symbol `c`\n   hint: declare `c` in `parameters`, `inputs` or `definitions`"
+);
+
+bad!(
+    symbol_not_allowed_in_its_field,
+    with(r#""gravity": ["0", "0", "-x"], "potential": "x_dot^2""#),
+    "`<input>` is not a valid eomgen/1 model (2 problems):\n- `gravity[2]`: `x` is a coordinate, which is not allowed here\n   hint: this field may use time and parameters\n- `potential`: `x_dot` is a velocity, which is not allowed here\n   hint: this field may use coordinates, time and parameters (not velocities or inputs)"
+);
+
+bad!(
+    definition_carries_what_it_uses,
+    with(r#""definitions": {"v": "x_dot"}, "potential": "m*v^2""#),
+    "`<input>` is not a valid eomgen/1 model (1 problem):\n- `potential`: the definition `v` uses a velocity, which is not allowed here\n   hint: this field may use coordinates, time and parameters (not velocities or inputs)"
+);
+
+bad!(
+    definitions_use_only_earlier_ones,
+    with(r#""definitions": {"a": "b + 1", "b": "2"}"#),
+    "`<input>` is not a valid eomgen/1 model (1 problem):\n- `definitions.a`: unknown symbol `b`\n   hint: declare `b` in `parameters`, `inputs` or `definitions`"
+);
+
+bad!(
+    name_declared_twice_or_in_two_roles,
+    r#"{"name": "a", "coordinates": ["x", "x"], "parameters": {"m": 1, "x": 2}, "inputs": ["m"], "bodies": [{"name": "b", "mass": "m", "position": ["x", "0", "0"]}, {"name": "b", "mass": "m", "position": ["x", "0", "0"]}]}"#,
+    "`<input>` is not a valid eomgen/1 model (4 problems):\n- `coordinates[1]`: `x` is already declared at `coordinates[0]`\n   hint: time, coordinates, parameters, inputs and definitions share one namespace\n- `parameters.x`: `x` is already declared at `coordinates[0]`\n   hint: time, coordinates, parameters, inputs and definitions share one namespace\n- `inputs[0]`: `m` is already declared at `parameters.m`\n   hint: time, coordinates, parameters, inputs and definitions share one namespace\n- `bodies[1].name`: a body named `b` exists already\n   hint: body names are unique"
+);
+
+bad!(
+    reserved_names,
+    with(r#""inputs": ["k_dot", "t", "sqrt", "u_ddot"]"#),
+    "`<input>` is not a valid eomgen/1 model (4 problems):\n- `inputs[0]`: `k_dot` ends in `_dot`/`_ddot`\n   hint: these endings are reserved for the velocities and accelerations of coordinates\n- `inputs[1]`: `t` is the time symbol\n   hint: choose another name, or set `time` to another symbol\n- `inputs[2]`: `sqrt` is a function name\n   hint: choose another name\n- `inputs[3]`: `u_ddot` ends in `_dot`/`_ddot`\n   hint: these endings are reserved for the velocities and accelerations of coordinates"
+);
+
+bad!(
+    name_not_an_identifier,
+    with("").replace(r#""name": "a""#, r#""name": "double pendulum""#),
+    "`<input>` is not a valid eomgen/1 model (1 problem):\n- `name`: `double pendulum` is not an identifier\n   hint: use letters, digits and `_`, not starting with a digit, e.g. `double_pendulum`"
+);
+
+const FRAME: &str = r#""frames": {"K": {"rotation": [["z", "x"]]}}"#;
+
+fn rigid(inertia: &str) -> String {
+    format!(
+        r#"{{"name": "a", "coordinates": ["x"], "parameters": {{"m": 1, "r": 1}}, {FRAME}, "bodies": [{{"name": "b", "mass": "m", "position": ["x", "0", "0"], "frame": "K", "inertia": {inertia}}}]}}"#
+    )
+}
+
+#[test]
+fn valid_inertias() {
+    for i in [
+        r#"["1", "2", "3"]"#,
+        r#"{"cylinder": {"radius": "r", "length": "r", "axis": "x"}}"#,
+        r#"{"sphere": {"radius": "r"}}"#,
+    ] {
+        model::from_str(&rigid(i)).unwrap();
+    }
+}
+
+bad!(
+    inertia_not_symmetric,
+    rigid(r#"[["1", "0.1", "0"], ["0", "2", "0"], ["0", "0", "3"]]"#),
+    "`<input>` is not a valid eomgen/1 model (1 problem):\n- `bodies[0].inertia[0][1]`: the inertia matrix is not symmetric: [0][1] differs from [1][0]\n   hint: an inertia tensor is symmetric; write the same expression in both places"
+);
+
+bad!(
+    shape_with_missing_dimension,
+    rigid(r#"{"cylinder": {"radius": "r"}}"#),
+    "`<input>` is not a valid eomgen/1 model (1 problem):\n- `bodies[0].inertia.cylinder`: missing required field `length`"
+);
+
+bad!(
+    shape_with_extra_dimension,
+    rigid(r#"{"sphere": {"radius": "r", "axis": "z"}}"#),
+    "`<input>` is not a valid eomgen/1 model (1 problem):\n- `bodies[0].inertia.sphere.axis`: unknown field `axis`\n   hint: the fields here are `radius`"
+);
+
+bad!(
+    unknown_shape,
+    rigid(r#"{"cone": {"radius": "r"}}"#),
+    "`<input>` is not a valid eomgen/1 model (1 problem):\n- `bodies[0].inertia.cone`: unknown inertia shape `cone`\n   hint: the shapes are `cuboid`, `rod`, `cylinder`, `disc`, `hollow_cylinder`, `ring`, `sphere`"
+);
+
+bad!(
+    inertia_without_frame,
+    r#"{"name": "a", "coordinates": ["x"], "bodies": [{"name": "b", "mass": "1", "position": ["x", "0", "0"], "inertia": ["1", "1", "1"]}]}"#,
+    "`<input>` is not a valid eomgen/1 model (1 problem):\n- `bodies[0]`: a body with `inertia` needs a `frame`\n   hint: add \"frame\": \"<name>\" naming one of `frames`, which gives its orientation"
+);
+
+bad!(
+    force_with_both_or_neither_point,
+    with(r#""forces": [{"force": ["1", "0", "0"], "body": "b", "point": ["0", "0", "0"]}, {"force": ["1", "0", "0"]}]"#),
+    "`<input>` is not a valid eomgen/1 model (2 problems):\n- `forces[0]`: a force acts at a body or at a point; this one has both `body` and `point`\n   hint: give exactly one of \"body\": \"<name>\" and \"point\": [x, y, z]\n- `forces[1]`: a force acts at a body or at a point; this one has neither `body` nor `point`\n   hint: give exactly one of \"body\": \"<name>\" and \"point\": [x, y, z]"
+);
+
+bad!(
+    force_on_unknown_body,
+    with(r#""forces": [{"force": ["1", "0", "0"], "body": "c"}]"#),
+    "`<input>` is not a valid eomgen/1 model (1 problem):\n- `forces[0].body`: unknown body `c`\n   hint: the bodies are `b`"
+);
+
+bad!(
+    moment_on_a_body_without_frame,
+    with(r#""moments": [{"moment": ["1", "0", "0"], "body": "b"}]"#),
+    "`<input>` is not a valid eomgen/1 model (1 problem):\n- `moments[0].body`: the body `b` has no frame, so a moment cannot act on it\n   hint: give the body a `frame` (and usually an `inertia`)"
+);
+
+bad!(
+    unknown_frame_and_cyclic_parents,
+    r#"{"name": "a", "coordinates": ["x"], "frames": {"A": {"rotation": [["z", "x"]], "parent": "B"}, "B": {"rotation": [["x", "x"]], "parent": "A"}, "C": {"rotation": [["x", "x"]], "parent": "D"}}, "bodies": [{"name": "b", "mass": "1", "position": ["x", "0", "0"], "frame": "E"}]}"#,
+    "`<input>` is not a valid eomgen/1 model (3 problems):\n- `frames.C.parent`: unknown frame `D`\n   hint: the frames are `A`, `B`, `C`\n- `frames.A.parent`: the parent chain is cyclic: A → B → A\n   hint: a chain of parents must end at the inertial frame (a frame without `parent`)\n- `bodies[0].frame`: unknown frame `E`\n   hint: the model declares no frame"
+);
+
+bad!(
+    linearize_point_missing_or_unknown_coordinate,
+    with(r#""linearize": {"point": {"y": "0"}}"#),
+    "`<input>` is not a valid eomgen/1 model (2 problems):\n- `linearize.point.y`: unknown coordinate `y`\n   hint: the coordinates are `x`\n- `linearize.point`: missing reference value for `x`\n   hint: give every coordinate's reference value, e.g. \"phi\": \"0\""
+);
+
+bad!(
+    linearize_point_uses_a_coordinate,
+    with(r#""linearize": {"point": {"x": "x"}}"#),
+    "`<input>` is not a valid eomgen/1 model (1 problem):\n- `linearize.point.x`: `x` is a coordinate, which is not allowed here\n   hint: this field may use time and parameters"
+);
+
+bad!(
+    parameter_nan,
+    r#"{"name": "a", "coordinates": ["x"], "parameters": {"m": NaN}, "bodies": []}"#,
+    "`<input>` is not valid JSON: `NaN` is not a JSON number (numbers in a model must be finite) at line 1 column 57"
+);
+
+bad!(
+    parameter_infinite,
+    r#"{"name": "a", "coordinates": ["x"], "parameters": {"m": 1e400}, "bodies": []}"#,
+    "`<input>` is not valid JSON: number out of range at line 1 column 61"
+);
+
+bad!(
+    generalized_forces_of_the_wrong_length,
+    with(r#""generalized_forces": ["0", "0"]"#),
+    "`<input>` is not a valid eomgen/1 model (1 problem):\n- `generalized_forces`: expected 1 entries (one per coordinate), found 2"
+);
+
+#[test]
+fn missing_and_unreadable_files() {
+    let e = model::load(std::path::Path::new("no/such/model.json")).unwrap_err().to_string();
+    assert_eq!(e, "cannot read `no/such/model.json`: No such file or directory (os error 2)");
+    let e = model::load(std::path::Path::new("src")).unwrap_err().to_string();
+    assert_eq!(e, "cannot read `src`: Is a directory (os error 21)");
+}
