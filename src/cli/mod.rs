@@ -27,6 +27,9 @@ enum Command {
 
 /// Parses the command line and runs the subcommand.
 pub fn run() -> ExitCode {
+    if let Err(e) = license() {
+        return fail(&e);
+    }
     let cli = match Cli::try_parse() {
         Ok(c) => c,
         Err(e) => {
@@ -45,4 +48,14 @@ pub fn run() -> ExitCode {
 pub fn fail(message: &dyn std::fmt::Display) -> ExitCode {
     eprintln!("error: {message}");
     ExitCode::from(1)
+}
+
+/// Registers a Symbolica license key from `SYMBOLICA_LICENSE`, if set, before any other
+/// Symbolica call (a licensed instance lifts the one-process-per-user limit).
+fn license() -> Result<(), String> {
+    match std::env::var("SYMBOLICA_LICENSE") {
+        Ok(key) if !key.trim().is_empty() => symbolica::license::LicenseManager::set_license_key(key.trim())
+            .map_err(|e| format!("the Symbolica license key in `SYMBOLICA_LICENSE` was not accepted: {e}")),
+        _ => Ok(()),
+    }
 }
