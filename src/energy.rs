@@ -9,8 +9,8 @@
 use symbolica::atom::Atom;
 
 use crate::cas;
-use crate::kinematics::{self, dot, Kinematics, V3};
-use crate::model::{Application, Model};
+use crate::kinematics::{self, dot, Kinematics, Rotation, V3};
+use crate::model::{Application, Model, ReferencePoint};
 use crate::simplify::simplify;
 
 /// The energy stage.
@@ -53,14 +53,72 @@ pub fn apply(j: &[[Atom; 3]; 3], w: &V3) -> V3 {
 fn kinetic(m: &Model, k: &Kinematics) -> Atom {
     let mut t = Atom::new();
     for (i, (b, bk)) in m.bodies.iter().zip(&k.bodies).enumerate() {
-        let v = &bk.point.velocity;
-        t = t + cas::to_atom(&b.mass) * dot(v, v) / Atom::num(2);
-        if let (Some(j), Some(r)) = (inertia(m, i), &bk.rotation) {
-            let w = &r.omega_body;
-            t = t + dot(w, &apply(&j, w)) / Atom::num(2);
+        let mass = cas::to_atom(&b.mass);
+        match (inertia(m, i), &bk.rotation, &b.reference_point) {
+            (Some(js), Some(r), Some(rp)) => t = t + kinetic_about_reference(k, &mass, &js, r, rp),
+            (js, r, _) => {
+                let v = &bk.point.velocity;
+                t = t + &mass * dot(v, v) / Atom::num(2);
+                if let (Some(j), Some(r)) = (js, r) {
+                    let w = &r.omega_body;
+                    t = t + dot(w, &apply(&j, w)) / Atom::num(2);
+                }
+            }
         }
     }
     simplify(&t)
+}
+
+/// T = ½ m v_Aᵀ v_A + m v_Aᵀ (ω × r_AS) + ½ ωᵀ J_A ω (3.127), in body components, with
+/// J_A from J_S by Steiner's theorem (3.78).
+fn kinetic_about_reference(
+    k: &Kinematics,
+    mass: &Atom,
+    js: &[[Atom; 3]; 3],
+    r: &Rotation,
+    rp: &ReferencePoint,
+) -> Atom {
+    let v_a = kinematics::point(&k.symbols, &rp.position.clone().map(|x| cas::to_atom(&x))).velocity;
+    let kv_a = kinematics::mat_vec(&kinematics::transpose(&r.a_ik), &v_a);
+    let r_as: V3 = rp.offset.clone().map(|x| cas::to_atom(&x));
+    let w = &r.omega_body;
+    let ja = steiner(js, mass, &r_as);
+    dot(&kv_a, &kv_a) * mass / Atom::num(2)
+        + mass * dot(&kv_a, &crate::lagrange::cross(w, &r_as))
+        + dot(w, &apply(&ja, w)) / Atom::num(2)
+}
+
+/// J_A = J_S + m (r_ASᵀ r_AS E − r_AS r_ASᵀ) (3.78).
+pub fn steiner(js: &[[Atom; 3]; 3], mass: &Atom, r: &V3) -> [[Atom; 3]; 3] {
+    let rr = dot(r, r);
+    std::array::from_fn(|i| {
+        std::array::from_fn(|j| {
+            let delta = if i == j { rr.clone() } else { Atom::new() };
+            simplify(&(&js[i][j] + mass * (delta - &r[i] * &r[j])))
+        })
+    })
+}
+
+/// Problems with `reference_point`s: r_S must equal r_A + A_IK K r_AS.
+pub fn check_reference_points(m: &Model, k: &Kinematics) -> Vec<crate::model::Problem> {
+    let mut out = Vec::new();
+    for (i, (b, bk)) in m.bodies.iter().zip(&k.bodies).enumerate() {
+        let (Some(rp), Some(r)) = (&b.reference_point, &bk.rotation) else { continue };
+        let r_a: V3 = rp.position.clone().map(|x| cas::to_atom(&x));
+        let carried = kinematics::mat_vec(&r.a_ik, &rp.offset.clone().map(|x| cas::to_atom(&x)));
+        let bad: Vec<usize> =
+            (0..3).filter(|&c| !simplify(&(&bk.point.position[c] - &r_a[c] - &carried[c])).is_zero()).collect();
+        if !bad.is_empty() {
+            out.push(
+                crate::model::Problem::new(
+                    &format!("bodies[{i}].reference_point"),
+                    format!("`position` is not `reference_point.position` + A_IK `offset` (components {bad:?} differ)"),
+                )
+                .hint("the offset is r_AS in body components; the centre of mass must be at r_A + A_IK r_AS"),
+            );
+        }
+    }
+    out
 }
 
 fn potential(m: &Model, k: &Kinematics) -> Atom {

@@ -14,7 +14,7 @@
 //!     "bodies": [{"name": "bob", "mass": "m", "position": ["l*sin(phi)", "0", "-l*cos(phi)"]}],
 //!     "gravity": ["0", "0", "-g"]
 //! }"#).unwrap();
-//! let d = eomgen::derive(model, &eomgen::Options::default(), &mut |_| {});
+//! let d = eomgen::derive(model, &eomgen::Options::default(), &mut |_| {}).unwrap();
 //! assert_eq!(d.eom.mass_matrix[0][0].to_string().replace(' ', ""), "l^2*m");
 //! ```
 #![warn(missing_docs)]
@@ -75,10 +75,35 @@ pub struct Derivation {
     pub numeric: Option<Numeric>,
 }
 
+/// A model that validates but cannot be derived as written.
+#[derive(Debug, Clone)]
+pub struct DeriveError {
+    /// The model's name.
+    pub model: String,
+    /// What is inconsistent, with JSON paths.
+    pub problems: Vec<model::Problem>,
+}
+
+impl std::fmt::Display for DeriveError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "model `{}` is inconsistent:", self.model)?;
+        for p in &self.problems {
+            write!(f, "\n- {}", p.to_string().replace('\n', "\n "))?;
+        }
+        Ok(())
+    }
+}
+
+impl std::error::Error for DeriveError {}
+
 /// Runs the whole pipeline; `progress` hears the name of each stage as it starts.
-pub fn derive(model: Model, options: &Options, progress: &mut dyn FnMut(&str)) -> Derivation {
+pub fn derive(model: Model, options: &Options, progress: &mut dyn FnMut(&str)) -> Result<Derivation, DeriveError> {
     progress("kinematics");
     let kinematics = kinematics::derive(&model);
+    let problems = energy::check_reference_points(&model, &kinematics);
+    if !problems.is_empty() {
+        return Err(DeriveError { model: model.name.clone(), problems });
+    }
     progress("energies");
     let energies = energy::derive(&model, &kinematics);
     progress("equations of motion");
@@ -94,5 +119,5 @@ pub fn derive(model: Model, options: &Options, progress: &mut dyn FnMut(&str)) -
         progress("state space");
         state_space::derive(&model, l, options.dt)
     });
-    Derivation { model, kinematics, energies, eom, linearized, numeric }
+    Ok(Derivation { model, kinematics, energies, eom, linearized, numeric })
 }

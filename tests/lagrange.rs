@@ -187,3 +187,64 @@ fn rotating_roll_needs_the_gyroscopic_moment_of_eq_3_123() {
     assert_same(&h_theta, "m*r^2/2*Omega_x*Omega_z - m*g*a");
     let _ = s;
 }
+
+/// A cuboid in Cardan angles whose pivot A moves with a cart coordinate x; S hangs at
+/// body-fixed r_AS = (0, 0, −s) below A.
+fn pivoted_cuboid(reference_point: &str) -> String {
+    format!(
+        r#"{{"name": "cart_cuboid", "coordinates": ["x", "alpha", "beta", "gamma"],
+        "parameters": {{"m": 2, "a": 0.2, "b": 0.3, "c": 0.4, "s": 0.2, "g": 9.81}},
+        "frames": {{"K": {{"rotation": [["x","alpha"],["y","beta"],["z","gamma"]]}}}},
+        "bodies": [{{"name": "box", "mass": "m", "frame": "K",
+            "position": ["x - s*sin(beta)", "s*sin(alpha)*cos(beta)", "-s*cos(alpha)*cos(beta)"],
+            "inertia": {{"cuboid": {{"x": "a", "y": "b", "z": "c"}}}}{reference_point}}}],
+        "gravity": ["0", "0", "-g"]}}"#
+    )
+}
+
+#[test]
+fn kinetic_energy_about_a_reference_point_has_the_coupling_term_3_127() {
+    let about_s = model(&pivoted_cuboid(""));
+    let about_a =
+        model(&pivoted_cuboid(r#", "reference_point": {"position": ["x", "0", "0"], "offset": ["0", "0", "-s"]}"#));
+    let (_, es, eom_s) = derive(&about_s);
+    let k = kinematics::derive(&about_a);
+    let ea = energy::derive(&about_a, &k);
+    assert!(simplify(&(&es.kinetic - &ea.kinetic)).is_zero(), "T about A (with coupling term and Steiner) = T about S");
+    let eom_a = lagrange::derive(&k, &ea);
+    for i in 0..4 {
+        assert!(simplify(&(&eom_s.h[i] - &eom_a.h[i])).is_zero());
+    }
+    // Without the coupling term the two would differ: m v_A·(ω × r_AS) is not zero here.
+    let r = k.bodies[0].rotation.as_ref().unwrap();
+    let coupling = kinematics::dot(
+        &[atom("x_dot"), atom("0"), atom("0")],
+        &lagrange::cross(&r.omega, &r.a_ik.clone().map(|row| row[2].clone()).map(|x| -x * atom("s"))),
+    );
+    assert!(!simplify(&coupling).is_zero());
+}
+
+#[test]
+fn steiner_for_a_rod_about_its_end() {
+    // Rod of length l about its end: J = m l²/12 + m (l/2)² = m l²/3 (3.78).
+    let js = [
+        [atom("m*l^2/12"), atom("0"), atom("0")],
+        [atom("0"), atom("m*l^2/12"), atom("0")],
+        [atom("0"), atom("0"), atom("0")],
+    ];
+    let ja = energy::steiner(&js, &atom("m"), &[atom("0"), atom("0"), atom("l/2")]);
+    assert_same(&ja[0][0], "m*l^2/3");
+    assert_same(&ja[1][1], "m*l^2/3");
+    assert_same(&ja[2][2], "0");
+}
+
+#[test]
+fn an_inconsistent_reference_point_is_an_error() {
+    let bad =
+        model(&pivoted_cuboid(r#", "reference_point": {"position": ["x", "0", "0"], "offset": ["0", "0", "s"]}"#));
+    let e = eomgen::derive(bad, &eomgen::Options::default(), &mut |_| {}).unwrap_err().to_string();
+    assert_eq!(
+        e,
+        "model `cart_cuboid` is inconsistent:\n- `bodies[0].reference_point`: `position` is not `reference_point.position` + A_IK `offset` (components [0, 1, 2] differ)\n   hint: the offset is r_AS in body components; the centre of mass must be at r_A + A_IK r_AS"
+    );
+}

@@ -69,9 +69,11 @@ pub fn run(args: &Args) -> ExitCode {
     };
     let start = Instant::now();
     let name = m.name.clone();
-    let d = eomgen::derive(m, &options, &mut |stage| {
-        eprintln!("[{:>6.2} s] {name}: {stage}", start.elapsed().as_secs_f64())
-    });
+    let progress = &mut |stage: &str| eprintln!("[{:>6.2} s] {name}: {stage}", start.elapsed().as_secs_f64());
+    let d = match eomgen::derive(m, &options, progress) {
+        Ok(d) => d,
+        Err(e) => return super::fail(&e),
+    };
     for w in d.linearized.iter().flat_map(|l| &l.warnings).chain(d.numeric.iter().flat_map(|n| &n.warnings)) {
         eprintln!("warning: {w}");
     }

@@ -354,8 +354,12 @@ impl Builder {
     }
 
     fn body(&mut self, j: &Json, path: &str, frames: &[&str]) -> Option<Body> {
-        let f =
-            self.r.object(j, path, &["name", "mass", "position", "frame", "inertia"], &["name", "mass", "position"])?;
+        let f = self.r.object(
+            j,
+            path,
+            &["name", "mass", "position", "frame", "inertia", "reference_point"],
+            &["name", "mass", "position"],
+        )?;
         let name = f.get("name").and_then(|n| self.r.string(n, &f.path("name")));
         let mass = f.get("mass").and_then(|m| self.ex(m, &f.path("mass"), Scope::Geometry));
         let position = f.get("position").and_then(|p| self.vec3(p, &f.path("position"), Scope::Geometry));
@@ -378,7 +382,22 @@ impl Builder {
             }
             _ => None,
         };
-        Some(Body { name: name?.to_string(), mass: mass?, position: position?, frame, inertia })
+        let reference_point =
+            f.get("reference_point").and_then(|rp| self.reference_point(rp, &f.path("reference_point")));
+        if reference_point.is_some() && f.get("inertia").is_none() {
+            self.r.push(Problem::new(
+                &f.path("reference_point"),
+                "a `reference_point` needs a rigid body (`frame` and `inertia`)",
+            ));
+        }
+        Some(Body { name: name?.to_string(), mass: mass?, position: position?, frame, inertia, reference_point })
+    }
+
+    fn reference_point(&mut self, j: &Json, path: &str) -> Option<ReferencePoint> {
+        let f = self.r.object(j, path, &["position", "offset"], &["position", "offset"])?;
+        let position = f.get("position").and_then(|p| self.vec3(p, &f.path("position"), Scope::Geometry));
+        let offset = f.get("offset").and_then(|p| self.vec3(p, &f.path("offset"), Scope::Geometry));
+        Some(ReferencePoint { position: position?, offset: offset? })
     }
 
     fn inertia(&mut self, j: &Json, path: &str, mass: &Expr) -> Option<[[Expr; 3]; 3]> {

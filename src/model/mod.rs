@@ -140,6 +140,18 @@ pub struct Body {
     pub frame: Option<usize>,
     /// Inertia tensor about S in body components (rigid bodies only).
     pub inertia: Option<[[Expr; 3]; 3]>,
+    /// Optional field `reference_point`: the body described from a point A, so that T
+    /// takes the form with the coupling term (notes 3.127).
+    pub reference_point: Option<ReferencePoint>,
+}
+
+/// A body's reference point A (optional body field `reference_point`).
+#[derive(Clone, Debug)]
+pub struct ReferencePoint {
+    /// Inertial position of A.
+    pub position: Vec3,
+    /// r_AS in body components (`offset`), so that r_S = r_A + A_IK K r_AS.
+    pub offset: Vec3,
 }
 
 /// Where a force acts.
