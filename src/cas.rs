@@ -77,15 +77,17 @@ fn view_to_expr(v: AtomView<'_>) -> Expr {
             Expr::Pow(Box::new(view_to_expr(b)), Box::new(view_to_expr(e)))
         }
         AtomView::Mul(m) => {
-            let mut fs: Vec<Expr> = m.iter().map(view_to_expr).collect();
-            // The numeric factor first.
-            if let Some(i) = fs.iter().position(|f| matches!(f, Expr::Num(..))) {
-                let c = fs.remove(i);
-                fs.insert(0, c);
-            }
-            Expr::Mul(fs)
+            // Symbolica orders operands by symbol creation, which depends on what the
+            // process did before; our own order makes every output independent of that.
+            let mut e = Expr::Mul(m.iter().map(view_to_expr).collect());
+            e.canonical_order();
+            e
         }
-        AtomView::Add(s) => Expr::Add(s.iter().map(view_to_expr).collect()),
+        AtomView::Add(s) => {
+            let mut e = Expr::Add(s.iter().map(view_to_expr).collect());
+            e.canonical_order();
+            e
+        }
     }
 }
 

@@ -85,3 +85,120 @@ impl Expr {
         })
     }
 }
+
+impl Expr {
+    /// The reading order of factors in a product: numbers, symbols, functions, sums,
+    /// velocities, accelerations.
+    pub fn factor_rank(&self) -> u8 {
+        match self {
+            Expr::Num(..) => 0,
+            Expr::Sym(s) if s.ends_with("_ddot") => 5,
+            Expr::Sym(s) if s.ends_with("_dot") => 4,
+            Expr::Sym(_) => 1,
+            Expr::Pow(b, _) => b.factor_rank(),
+            Expr::Fun(..) => 2,
+            Expr::Add(_) | Expr::Mul(_) => 3,
+        }
+    }
+
+    /// Whether a velocity or acceleration symbol occurs.
+    pub fn has_rate(&self) -> bool {
+        match self {
+            Expr::Num(..) => false,
+            Expr::Sym(s) => s.ends_with("_dot") || s.ends_with("_ddot"),
+            Expr::Add(xs) | Expr::Mul(xs) | Expr::Fun(_, xs) => xs.iter().any(Expr::has_rate),
+            Expr::Pow(b, e) => b.has_rate() || e.has_rate(),
+        }
+    }
+
+    /// The canonical order of a product's factors (numbers first) and of a sum's terms
+    /// (terms without velocities first, then by their factors, the coefficient last), so
+    /// that outputs do not depend on the computer algebra's internal order.
+    pub fn canonical_order(&mut self) {
+        match self {
+            Expr::Mul(fs) => {
+                let base = |e: &Expr| -> Expr {
+                    match e {
+                        Expr::Pow(b, _) => (**b).clone(),
+                        other => other.clone(),
+                    }
+                };
+                fs.sort_by_cached_key(|f| (f.factor_rank(), base(f), f.clone()));
+                normalize_signs(fs);
+                if fs.len() == 1 {
+                    *self = fs.pop().expect("one factor");
+                }
+            }
+            Expr::Add(ts) => ts.sort_by_cached_key(|t| {
+                let (coef, rest): (Vec<Expr>, Vec<Expr>) = match t {
+                    Expr::Mul(fs) => fs.iter().cloned().partition(|f| matches!(f, Expr::Num(..))),
+                    Expr::Num(..) => (vec![t.clone()], vec![]),
+                    other => (vec![], vec![other.clone()]),
+                };
+                (t.has_rate(), rest, coef)
+            }),
+            _ => {}
+        }
+    }
+}
+
+/// Makes the first term of every sum factor (and of every odd power of a sum)
+/// non-negative, moving the signs into the numeric coefficient: `k*(-x1 + x2)` and
+/// `-k*(x1 - x2)` both become `-k*(x1 - x2)`, whichever form the factorisation chose.
+fn normalize_signs(fs: &mut Vec<Expr>) {
+    let mut flips = 0;
+    for f in fs.iter_mut() {
+        let (sum, odd) = match f {
+            Expr::Add(_) => (f, true),
+            Expr::Pow(b, e) => match (&mut **b, &**e) {
+                (Expr::Add(_), Expr::Num(k, 1)) => {
+                    let odd = k % 2 != 0;
+                    (&mut **b, odd)
+                }
+                _ => continue,
+            },
+            _ => continue,
+        };
+        let Expr::Add(ts) = sum else { continue };
+        if ts.first().is_some_and(Expr::is_negative) {
+            for t in ts.iter_mut() {
+                *t = negate(t);
+            }
+            if odd {
+                flips += 1;
+            }
+        }
+    }
+    if flips % 2 == 1 {
+        match fs.first_mut() {
+            Some(Expr::Num(n, _)) => *n = -*n,
+            _ => fs.insert(0, Expr::int(-1)),
+        }
+        if matches!(fs.first(), Some(Expr::Num(1, 1))) && fs.len() > 1 {
+            fs.remove(0);
+        }
+    }
+}
+
+/// −t for one term of a sum.
+fn negate(t: &Expr) -> Expr {
+    match t {
+        Expr::Num(n, d) => Expr::Num(-n, *d),
+        Expr::Mul(fs) => {
+            let mut fs = fs.clone();
+            match fs.first_mut() {
+                Some(Expr::Num(n, _)) => *n = -*n,
+                _ => fs.insert(0, Expr::int(-1)),
+            }
+            if matches!(fs.first(), Some(Expr::Num(1, 1))) {
+                fs.remove(0);
+            }
+            if fs.len() == 1 {
+                fs.pop().unwrap()
+            } else {
+                Expr::Mul(fs)
+            }
+        }
+        other => Expr::Mul(vec![Expr::int(-1), other.clone()]),
+    }
+}

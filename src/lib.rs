@@ -20,10 +20,12 @@
 #![warn(missing_docs)]
 
 pub mod cas;
+pub mod diagnostics;
 pub mod emit;
 pub mod energy;
 pub mod eval;
 pub mod expr;
+pub mod generators;
 pub mod kinematics;
 pub mod lagrange;
 pub mod linearize;
@@ -73,6 +75,33 @@ pub struct Derivation {
     pub linearized: Option<Linearized>,
     /// Numeric analysis of the linear model.
     pub numeric: Option<Numeric>,
+    /// Degenerate mechanics found (singular M, unused coordinates).
+    pub warnings: Vec<String>,
+}
+
+/// For build scripts: derives a model file and writes its Rust module to
+/// `out_dir/<model name>.rs` (only when the content changes), prost-build style.
+///
+/// ```no_run
+/// // build.rs
+/// let out = std::path::PathBuf::from(std::env::var("OUT_DIR").unwrap());
+/// eomgen::generate_rust(std::path::Path::new("models/pendulum.json"), &out).unwrap();
+/// println!("cargo:rerun-if-changed=models/pendulum.json");
+/// // lib.rs: include!(concat!(env!("OUT_DIR"), "/pendulum.rs"));
+/// ```
+pub fn generate_rust(model_file: &std::path::Path, out_dir: &std::path::Path) -> Result<std::path::PathBuf, String> {
+    let m = model::load(model_file).map_err(|e| e.to_string())?;
+    let d = derive(m, &Options::default(), &mut |_| {}).map_err(|e| e.to_string())?;
+    let code = emit::rust::module(&emit::ir::doc(&d), env!("CARGO_PKG_VERSION"));
+    let path = out_dir.join(format!("{}.rs", d.model.name));
+    if std::fs::read_to_string(&path).is_ok_and(|old| old == code) {
+        return Ok(path);
+    }
+    let tmp = out_dir.join(format!(".{}.rs.tmp", d.model.name));
+    std::fs::write(&tmp, &code)
+        .and_then(|()| std::fs::rename(&tmp, &path))
+        .map_err(|e| format!("cannot write `{}`: {e}", path.display()))?;
+    Ok(path)
 }
 
 /// A model that validates but cannot be derived as written.
@@ -119,5 +148,6 @@ pub fn derive(model: Model, options: &Options, progress: &mut dyn FnMut(&str)) -
         progress("state space");
         state_space::derive(&model, l, options.dt)
     });
-    Ok(Derivation { model, kinematics, energies, eom, linearized, numeric })
+    let warnings = diagnostics::check(&model, &energies, &eom, linearized.as_ref());
+    Ok(Derivation { model, kinematics, energies, eom, linearized, numeric, warnings })
 }

@@ -62,13 +62,15 @@ pub fn present(a: &Atom) -> Expr {
     if groups.len() == ts.len() {
         return e;
     }
-    let terms: Vec<Expr> = groups
-        .into_iter()
-        .map(|(rates, cs)| {
-            let coef = if cs.len() == 1 { cas::to_expr(&cas::to_atom(&cs[0])) } else { factor_expr(&Expr::Add(cs)) };
-            product(coef, rates)
-        })
-        .collect();
+    let mut terms: Vec<Expr> = Vec::new();
+    for (rates, cs) in groups {
+        let coef = if cs.len() == 1 { cas::to_expr(&cas::to_atom(&cs[0])) } else { factor_expr(&Expr::Add(cs)) };
+        match product(coef, rates) {
+            // A sum of terms without velocities stays flat in the outer sum.
+            Expr::Add(inner) => terms.extend(inner),
+            t => terms.push(t),
+        }
+    }
     if terms.len() == 1 {
         terms.into_iter().next().unwrap()
     } else {

@@ -125,7 +125,7 @@ fn damping_and_stiffness_symmetric_gyroscopic_and_circulatory_skew_exactly() {
 fn the_rotating_roll_is_gyroscopic_and_the_follower_force_circulatory() {
     let roll = derive(example("rotating_roll")).linearized.unwrap();
     assert!(roll.g.iter().flatten().any(|x| !x.is_zero()), "G ≠ 0 for the rotating roll");
-    assert_eq!(cas::to_expr(&roll.g[0][1]).to_string(), "-m*r^2*Omega_x/2");
+    assert_eq!(cas::to_expr(&roll.g[0][1]).to_string(), "-Omega_x*m*r^2/2");
     let z = derive(example("ziegler_pendulum")).linearized.unwrap();
     assert!(z.n.iter().flatten().any(|x| !x.is_zero()), "N ≠ 0 under a follower force");
     assert!(z.g.iter().flatten().all(|x| x.is_zero()));

@@ -13,6 +13,10 @@ use super::output::{self, Written};
 pub enum Emit {
     /// The JSON document of MODEL_FORMAT.md (every section that applies).
     Json,
+    /// A self-contained Rust module (only dependency: nalgebra) for simulation.
+    Rust,
+    /// A LaTeX fragment for lecture notes (`--standalone` for a complete document).
+    Latex,
 }
 
 /// Which derivation route gives M and h.
@@ -44,6 +48,12 @@ pub struct Args {
     /// Linearization reference overriding the model's, as a JSON object, e.g. '{"phi": "0"}'.
     #[arg(long, value_name = "JSON")]
     point: Option<String>,
+    /// With `--emit latex`: a complete document rather than a fragment.
+    #[arg(long)]
+    standalone: bool,
+    /// With `--emit latex`: also positions, J_rq, K_rq, velocities and rotations (large).
+    #[arg(long)]
+    kinematics: bool,
 }
 
 /// Runs the derivation and writes the output.
@@ -74,11 +84,21 @@ pub fn run(args: &Args) -> ExitCode {
         Ok(d) => d,
         Err(e) => return super::fail(&e),
     };
-    for w in d.linearized.iter().flat_map(|l| &l.warnings).chain(d.numeric.iter().flat_map(|n| &n.warnings)) {
+    for w in d
+        .warnings
+        .iter()
+        .chain(d.linearized.iter().flat_map(|l| &l.warnings))
+        .chain(d.numeric.iter().flat_map(|n| &n.warnings))
+    {
         eprintln!("warning: {w}");
     }
     let text = match args.emit {
         Emit::Json => emit::json::to_string(&d),
+        Emit::Rust => emit::rust::module(&emit::ir::doc(&d), env!("CARGO_PKG_VERSION")),
+        Emit::Latex => {
+            let opts = emit::latex::LatexOptions { standalone: args.standalone, kinematics: args.kinematics };
+            emit::latex::latex(&emit::ir::doc(&d), &opts)
+        }
     };
     match output::write(&args.output, &text, &args.model) {
         Ok(Written::Changed) => eprintln!("wrote `{}`", args.output.display()),

@@ -90,23 +90,9 @@ pub fn fraction(fs: &[Expr]) -> (bool, Vec<Expr>, Vec<Expr>) {
     (negative, num, den)
 }
 
-/// The reading order of factors: numbers, symbols, functions, sums, velocities,
-/// accelerations (stable within each group).
-pub fn factor_rank(f: &Expr) -> u8 {
-    match f {
-        Expr::Num(..) => 0,
-        Expr::Sym(s) if s.ends_with("_ddot") => 5,
-        Expr::Sym(s) if s.ends_with("_dot") => 4,
-        Expr::Sym(_) => 1,
-        Expr::Pow(b, _) => factor_rank(b),
-        Expr::Fun(..) => 2,
-        Expr::Add(_) | Expr::Mul(_) => 3,
-    }
-}
-
 fn product(fs: &[Expr]) -> String {
     let mut fs = fs.to_vec();
-    fs.sort_by_key(factor_rank);
+    fs.sort_by_key(Expr::factor_rank);
     let (negative, num, den) = fraction(&fs);
     let factors = |xs: &[Expr]| xs.iter().map(factor).collect::<Vec<_>>().join("*");
     let top = if num.is_empty() { "1".to_string() } else { factors(&num) };
@@ -196,7 +182,7 @@ mod tests {
     case!(power_of_sum, "(a+b)^2", "(a + b)^2");
     case!(inverse, "x^-1", "1/x");
     case!(inverse_square, "a/x^2", "a/x^2");
-    case!(rational, "1/2*m*l^2", "m*l^2/2");
+    case!(rational, "1/2*m*l^2", "l^2*m/2");
     case!(negative_rational, "-3/4*a/b", "-3*a/(4*b)");
     case!(quotient_by_sum, "a/(b+c)", "a/(b + c)");
     case!(sqrt_of_sum, "sqrt(a+b)", "sqrt(a + b)");

@@ -3,5 +3,7 @@
 pub mod ir;
 pub mod json;
 pub mod json_expr;
+pub mod latex;
 pub mod latex_expr;
+pub mod rust;
 pub mod rust_expr;

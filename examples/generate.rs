@@ -1,0 +1,28 @@
+//! Writes scalable eomgen/1 models: `cargo run --example generate -- pendulum 20 out.json`
+//! or `... spatial 3 out.json`.
+fn main() {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let (kind, n, out) = match args.as_slice() {
+        [k, n, o] => (k.as_str(), n.parse::<usize>().unwrap_or(0), o),
+        _ => {
+            eprintln!("usage: generate (pendulum|spatial) N OUT.json");
+            std::process::exit(2);
+        }
+    };
+    let text = match (kind, n) {
+        (_, 0) => {
+            eprintln!("N must be a positive integer");
+            std::process::exit(2);
+        }
+        ("pendulum", n) => eomgen::generators::planar_pendulum(n),
+        ("spatial", n) => eomgen::generators::spatial_chain(n),
+        _ => {
+            eprintln!("unknown model kind `{kind}`: use `pendulum` or `spatial`");
+            std::process::exit(2);
+        }
+    };
+    std::fs::write(out, text).unwrap_or_else(|e| {
+        eprintln!("cannot write `{out}`: {e}");
+        std::process::exit(1);
+    });
+}
