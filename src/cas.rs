@@ -23,7 +23,7 @@ pub fn var(name: &str) -> Atom {
 
 /// The rational number `n/d` as an atom.
 pub fn num(n: i128, d: i128) -> Atom {
-    Atom::num(&(n, d))
+    Atom::num((n, d))
 }
 
 /// Converts an expression tree into an atom (normalising it).
@@ -54,10 +54,22 @@ pub struct Unrepresentable(pub String);
 
 /// Converts an atom into the printer tree, keeping the [`Expr`] invariants.
 pub fn to_expr(a: &Atom) -> Expr {
-    view_to_expr(a.as_view())
+    view_to_expr(a.as_view(), true)
 }
 
-fn view_to_expr(v: AtomView<'_>) -> Expr {
+/// Like [`to_expr`], in Symbolica's own operand order (cheaper; for internal rewriting
+/// whose result goes back into Symbolica).
+pub fn to_expr_raw(a: &Atom) -> Expr {
+    view_to_expr(a.as_view(), false)
+}
+
+/// Whether the atom is a sum.
+pub fn is_sum(a: &Atom) -> bool {
+    matches!(a.as_view(), AtomView::Add(_))
+}
+
+fn view_to_expr(v: AtomView<'_>, canonical: bool) -> Expr {
+    let rec = |x: AtomView<'_>| view_to_expr(x, canonical);
     match v {
         AtomView::Num(n) => match n.get_coeff_view() {
             CoefficientView::Natural(p, q, _, _) => Expr::Num(p as i128, q as i128),
@@ -67,25 +79,35 @@ fn view_to_expr(v: AtomView<'_>) -> Expr {
         AtomView::Var(x) => Expr::Sym(x.get_symbol().get_stripped_name().to_string()),
         AtomView::Fun(f) => {
             let name = f.get_symbol().get_stripped_name().to_string();
-            Expr::Fun(name, f.iter().map(view_to_expr).collect())
+            Expr::Fun(name, f.iter().map(rec).collect())
         }
         AtomView::Pow(p) => {
             let (b, e) = p.get_base_exp();
             if matches!(b, AtomView::Var(x) if x.get_symbol() == Symbol::E) {
-                return Expr::Fun("exp".into(), vec![view_to_expr(e)]);
+                return Expr::Fun("exp".into(), vec![rec(e)]);
             }
-            Expr::Pow(Box::new(view_to_expr(b)), Box::new(view_to_expr(e)))
+            Expr::Pow(Box::new(rec(b)), Box::new(rec(e)))
         }
         AtomView::Mul(m) => {
             // Symbolica orders operands by symbol creation, which depends on what the
             // process did before; our own order makes every output independent of that.
-            let mut e = Expr::Mul(m.iter().map(view_to_expr).collect());
-            e.canonical_order();
+            let mut e = Expr::Mul(m.iter().map(rec).collect());
+            if canonical {
+                e.canonical_order();
+            } else if let Expr::Mul(fs) = &mut e {
+                // The numeric factor first, as the printers and rewriters expect.
+                if let Some(i) = fs.iter().position(|f| matches!(f, Expr::Num(..))) {
+                    let c = fs.remove(i);
+                    fs.insert(0, c);
+                }
+            }
             e
         }
         AtomView::Add(s) => {
-            let mut e = Expr::Add(s.iter().map(view_to_expr).collect());
-            e.canonical_order();
+            let mut e = Expr::Add(s.iter().map(rec).collect());
+            if canonical {
+                e.canonical_order();
+            }
             e
         }
     }

@@ -55,13 +55,13 @@ fn kinetic(m: &Model, k: &Kinematics) -> Atom {
     for (i, (b, bk)) in m.bodies.iter().zip(&k.bodies).enumerate() {
         let mass = cas::to_atom(&b.mass);
         match (inertia(m, i), &bk.rotation, &b.reference_point) {
-            (Some(js), Some(r), Some(rp)) => t = t + kinetic_about_reference(k, &mass, &js, r, rp),
+            (Some(js), Some(r), Some(rp)) => t += kinetic_about_reference(k, &mass, &js, r, rp),
             (js, r, _) => {
                 let v = &bk.point.velocity;
-                t = t + &mass * dot(v, v) / Atom::num(2);
+                t += &mass * dot(v, v) / Atom::num(2);
                 if let (Some(j), Some(r)) = (js, r) {
                     let w = &r.omega_body;
-                    t = t + dot(w, &apply(&j, w)) / Atom::num(2);
+                    t += dot(w, &apply(&j, w)) / Atom::num(2);
                 }
             }
         }
@@ -126,7 +126,7 @@ fn potential(m: &Model, k: &Kinematics) -> Atom {
     if let Some(g) = &m.gravity {
         let g: V3 = g.clone().map(|x| cas::to_atom(&x));
         for (b, bk) in m.bodies.iter().zip(&k.bodies) {
-            v = v - cas::to_atom(&b.mass) * dot(&g, &bk.point.position);
+            v -= cas::to_atom(&b.mass) * dot(&g, &bk.point.position);
         }
     }
     simplify(&v)

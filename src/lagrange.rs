@@ -38,7 +38,7 @@ pub fn derive(k: &Kinematics, e: &Energies) -> Eom {
         .map(|c| {
             let mut x = cas::d(&p[c], &s.t);
             for j in 0..s.dof() {
-                x = x + cas::d(&p[c], &s.q[j]) * cas::var(&s.qd[j]);
+                x += cas::d(&p[c], &s.q[j]) * cas::var(&s.qd[j]);
             }
             x = x - cas::d(&e.kinetic, &s.q[c]) + cas::d(&e.potential, &s.q[c]) + cas::d(&e.dissipation, &s.qd[c]);
             simplify(&x)

@@ -18,6 +18,8 @@
 //! assert_eq!(d.eom.mass_matrix[0][0].to_string().replace(' ', ""), "l^2*m");
 //! ```
 #![warn(missing_docs)]
+// Matrix code indexes rows and columns by number, as the formulas do.
+#![allow(clippy::needless_range_loop)]
 
 pub mod cas;
 pub mod diagnostics;

@@ -21,7 +21,11 @@ use crate::expr::Expr;
 pub fn simplify(a: &Atom) -> Atom {
     let mut cur = cas::expand(a);
     for _ in 0..8 {
-        let e = cas::to_expr(&cur);
+        // Only a sum can combine.
+        if !cas::is_sum(&cur) {
+            break;
+        }
+        let e = cas::to_expr_raw(&cur);
         match combine_sum(&e) {
             Some(next) => cur = cas::expand(&cas::to_atom(&next)),
             None => break,

@@ -1,4 +1,5 @@
 //! Kinematics against the notes' formulas (exact) and finite differences (numeric).
+#![allow(clippy::needless_range_loop)]
 mod common;
 
 use common::*;

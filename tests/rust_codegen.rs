@@ -117,7 +117,9 @@ fn renamed_chain(doc: Doc) -> Doc {
         *names = names.iter().map(r).collect();
     }
     doc.parameters = doc.parameters.iter().map(|(n, v)| (r(n), *v)).collect();
-    doc.parameters[0].1 = 3.1416; // clippy's approx_constant would take it for π
+    #[allow(clippy::approx_constant)] // on purpose: the generated code must not trip the lint
+    let near_pi = 3.1416;
+    doc.parameters[0].1 = near_pi;
     doc
 }
 

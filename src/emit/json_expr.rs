@@ -121,7 +121,7 @@ fn power(e: &Expr) -> String {
     }
     if let Expr::Num(k, d) = **x {
         if k < 0 {
-            return product(&[e.clone()]);
+            return product(std::slice::from_ref(e));
         }
         let base = base(b);
         return if d == 1 { format!("{base}^{k}") } else { format!("{base}^({k}/{d})") };

@@ -103,6 +103,7 @@ impl Axis {
 
 /// How a frame's orientation relative to its parent is given.
 #[derive(Clone, Debug)]
+#[allow(clippy::large_enum_variant)] // a handful per model
 pub enum Orientation {
     /// Successive elementary rotations (axis, angle) about the axes of the frame produced
     /// by the previous rotation.
