@@ -73,7 +73,9 @@ fn view_to_expr(v: AtomView<'_>, canonical: bool) -> Expr {
     match v {
         AtomView::Num(n) => match n.get_coeff_view() {
             CoefficientView::Natural(p, q, _, _) => Expr::Num(p as i128, q as i128),
-            other => Expr::Sym(format!("<number {other:?}>")),
+            // Infinity or an indeterminate value (a division by zero), a float or a huge
+            // rational: `derive` reports undefined model expressions before they get here.
+            _ => Expr::Sym("undefined".into()),
         },
         AtomView::Var(x) if x.get_symbol() == Symbol::E => Expr::Fun("exp".into(), vec![Expr::int(1)]),
         AtomView::Var(x) => Expr::Sym(x.get_symbol().get_stripped_name().to_string()),
@@ -135,6 +137,11 @@ pub fn cancel(a: &Atom) -> Atom {
 /// Factors over the rationals (functions such as sin(x) taken as variables).
 pub fn factor(a: &Atom) -> Atom {
     a.factor()
+}
+
+/// Whether the atom is free of infinities and indeterminate values.
+pub fn is_finite(a: &Atom) -> bool {
+    a.is_finite()
 }
 
 /// Whether the symbol occurs in the atom.

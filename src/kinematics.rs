@@ -154,13 +154,26 @@ pub struct Kinematics {
 
 /// Derives the kinematics of a model.
 pub fn derive(m: &Model) -> Kinematics {
+    derive_with_progress(m, &mut |_| {})
+}
+
+/// [`derive`], telling `progress` about each frame and body as it starts.
+pub fn derive_with_progress(m: &Model, progress: &mut dyn FnMut(&str)) -> Kinematics {
     let s = Symbols::of(m);
     let mut frames: Vec<Rotation> = Vec::new();
     for f in &m.frames {
+        progress(&format!("frame {}", f.name));
         let r = frame(&s, f, f.parent.map(|p| &frames[p]));
         frames.push(r);
     }
-    let bodies = m.bodies.iter().map(|b| body(&s, b, &frames)).collect();
+    let bodies = m
+        .bodies
+        .iter()
+        .map(|b| {
+            progress(&format!("body {}", b.name));
+            body(&s, b, &frames)
+        })
+        .collect();
     Kinematics { qdot_quadratic: s.qdot_quadratic(), symbols: s, bodies, frames }
 }
 

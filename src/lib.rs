@@ -127,10 +127,41 @@ impl std::fmt::Display for DeriveError {
 
 impl std::error::Error for DeriveError {}
 
+/// Model expressions that are undefined for every value, such as `1/(x - x)`.
+fn undefined_expressions(m: &Model) -> Vec<model::Problem> {
+    let mut all: Vec<(String, &expr::Expr)> = Vec::new();
+    for (i, b) in m.bodies.iter().enumerate() {
+        all.push((format!("bodies[{i}].mass"), &b.mass));
+        all.extend(b.position.iter().enumerate().map(|(c, e)| (format!("bodies[{i}].position[{c}]"), e)));
+    }
+    all.extend(m.potential.iter().enumerate().map(|(i, e)| (format!("potential[{i}]"), e)));
+    all.extend(m.dissipation.iter().enumerate().map(|(i, e)| (format!("dissipation[{i}]"), e)));
+    for (i, f) in m.forces.iter().enumerate() {
+        all.extend(f.force.iter().enumerate().map(|(c, e)| (format!("forces[{i}].force[{c}]"), e)));
+    }
+    if let Some(g) = &m.generalized_forces {
+        all.extend(g.iter().enumerate().map(|(i, e)| (format!("generalized_forces[{i}]"), e)));
+    }
+    if let Some(l) = &m.linearize {
+        all.extend(l.point.iter().zip(&m.coordinates).map(|(e, q)| (format!("linearize.point.{q}"), e)));
+    }
+    all.into_iter()
+        .filter(|(_, e)| !cas::is_finite(&cas::to_atom(e)))
+        .map(|(path, e)| {
+            model::Problem::new(&path, format!("`{e}` is undefined (a division by zero or the like)"))
+                .hint("write the expression so that it has a finite value")
+        })
+        .collect()
+}
+
 /// Runs the whole pipeline; `progress` hears the name of each stage as it starts.
 pub fn derive(model: Model, options: &Options, progress: &mut dyn FnMut(&str)) -> Result<Derivation, DeriveError> {
+    let undefined = undefined_expressions(&model);
+    if !undefined.is_empty() {
+        return Err(DeriveError { model: model.name.clone(), problems: undefined });
+    }
     progress("kinematics");
-    let kinematics = kinematics::derive(&model);
+    let kinematics = kinematics::derive_with_progress(&model, &mut |what| progress(&format!("kinematics: {what}")));
     let problems = energy::check_reference_points(&model, &kinematics);
     if !problems.is_empty() {
         return Err(DeriveError { model: model.name.clone(), problems });

@@ -166,7 +166,15 @@ fn derive_reports_progress_on_stderr() {
     let d = temp_dir("progress");
     let o = eomgen(&["derive", &example("double_pendulum"), "-o", d.join("x.json").to_str().unwrap()]);
     let e = stderr(&o);
-    for stage in ["kinematics", "energies", "equations of motion", "linearization", "state space"] {
+    for stage in [
+        "kinematics",
+        "kinematics: body mass1",
+        "kinematics: body mass2",
+        "energies",
+        "equations of motion",
+        "linearization",
+        "state space",
+    ] {
         assert!(e.contains(&format!("double_pendulum: {stage}")), "{e}");
     }
 }

@@ -56,3 +56,16 @@ fn the_examples_are_not_degenerate() {
         assert!(d.warnings.is_empty(), "{name}: {:?}", d.warnings);
     }
 }
+
+#[test]
+fn an_expression_undefined_everywhere_is_an_error_with_its_path() {
+    let m = model(
+        r#"{"name": "z", "coordinates": ["x"], "parameters": {"m": 1},
+        "bodies": [{"name": "b", "mass": "m", "position": ["x", "0", "0"]}], "potential": ["x^2", "1/(x - x)"]}"#,
+    );
+    let e = eomgen::derive(m, &Options::default(), &mut |_| {}).unwrap_err().to_string();
+    assert_eq!(
+        e,
+        "model `z` is inconsistent:\n- `potential[1]`: `1/(x - x)` is undefined (a division by zero or the like)\n   hint: write the expression so that it has a finite value"
+    );
+}
