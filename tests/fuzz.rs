@@ -1,7 +1,7 @@
 //! Fuzzing the model front end (JSON reader, validator, expression parser) with a fixed
 //! budget: no input may panic or hang. Seeds are the example models and the bad-input
 //! cases. `EOMGEN_FUZZ_CASES` sets the cases per strategy (default 2000 in `cargo test`;
-//! a local run used 40000 per strategy, 120000 in all).
+//! a local run used 150000 per strategy, 450000 in all).
 //!
 //! Validation needs no computer algebra, so this binary never touches Symbolica.
 

@@ -108,8 +108,10 @@ fn product(fs: &[Expr]) -> String {
 /// A factor of a product: sums in parentheses.
 fn factor(e: &Expr) -> String {
     match e {
-        Expr::Add(_) => format!("({})", print(e)),
-        Expr::Mul(_) => format!("({})", print(e)),
+        Expr::Add(_) | Expr::Mul(_) => format!("({})", print(e)),
+        // A fraction or a negative number inside a product (only in trees that were
+        // not normalised, e.g. `1/.1*E`): `E/(1/10)`, not `E/1/10`.
+        Expr::Num(n, d) if *d != 1 || *n < 0 => format!("({})", print(e)),
         _ => print(e),
     }
 }
@@ -192,4 +194,11 @@ mod tests {
     case!(function_of_sum, "sin(a - b)", "sin(a - b)");
     case!(exp_is_exp, "exp(x)", "exp(x)");
     case!(negative_number_base, "(-2)^x", "(-2)^x");
+
+    #[test]
+    fn fractions_inside_unnormalised_products_keep_parentheses() {
+        // Found by the fuzz suite: the parser's raw tree of `1/.1*E`.
+        let raw = parse("1/.1*E").unwrap();
+        assert_eq!(print(&raw), "E/(1/10)");
+    }
 }
