@@ -15,7 +15,7 @@
 //!     "gravity": ["0", "0", "-g"]
 //! }"#).unwrap();
 //! let d = eomgen::derive(model, &eomgen::Options::default(), &mut |_| {}).unwrap();
-//! assert_eq!(d.eom.mass_matrix[0][0].to_string().replace(' ', ""), "l^2*m");
+//! assert_eq!(eomgen::cas::to_expr(&d.eom.mass_matrix[0][0]).to_string(), "l^2*m");
 //! ```
 #![warn(missing_docs)]
 // Matrix code indexes rows and columns by number, as the formulas do.
