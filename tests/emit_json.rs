@@ -4,7 +4,7 @@ mod common;
 
 use common::*;
 use eomgen::eval::Env;
-use eomgen::{cas, emit, parser, Options};
+use eomgen::{emit, parser, Options};
 use serde_json::Value;
 use symbolica::atom::Atom;
 
@@ -88,7 +88,6 @@ fn every_expression_parses_back_to_the_derived_value() {
         }
         let qq = &doc["kinematics"]["qdot_quadratic"];
         assert_eq!(qq.as_array().unwrap().len(), m.dof() * (m.dof() + 1) / 2);
-        let _ = cas::var("x");
     }
 }
 

@@ -162,11 +162,6 @@ fn spherical_pendulum_with_varying_length_has_explicit_time_velocity() {
     assert_same(&p.velocity[2], &format!("{ldot}*cos(theta) - {l}*sin(theta)*theta_dot"));
 }
 
-/// The position of every body at a state, as numbers.
-fn positions(m: &Model, env: &Env) -> Vec<[f64; 3]> {
-    kin_cache(m).bodies.iter().map(|b| std::array::from_fn(|i| env.num(&b.point.position[i]))).collect()
-}
-
 fn kin_cache(m: &Model) -> kinematics::Kinematics {
     kinematics::derive(m)
 }
@@ -209,7 +204,6 @@ fn jacobians_and_k_matrices_match_finite_differences_on_every_example() {
                         assert_close(env.num(&b.point.k_matrix[i][col]), fd, 1e-6, &format!("{name} K[{i}][{col}]"));
                     }
                 }
-                let _ = positions;
             }
         }
     }

@@ -173,8 +173,7 @@ fn rotating_roll_needs_the_gyroscopic_moment_of_eq_3_123() {
     // On the reference motion psi = Omega_z t, theta = 0, phi = Omega_x t the theta
     // equation needs Jxx Ωx Ωz (3.123) beyond the weight's moment −m g a.
     let m = example("rotating_roll");
-    let (k, _, eom) = derive(&m);
-    let s = &k.symbols;
+    let (_, _, eom) = derive(&m);
     let reference: Vec<(String, Atom)> = vec![
         ("psi".into(), atom("Omega_z*t")),
         ("theta".into(), atom("0")),
@@ -185,7 +184,6 @@ fn rotating_roll_needs_the_gyroscopic_moment_of_eq_3_123() {
     ];
     let h_theta = cas::subs(&eom.h[1], &reference);
     assert_same(&h_theta, "m*r^2/2*Omega_x*Omega_z - m*g*a");
-    let _ = s;
 }
 
 /// A cuboid in Cardan angles whose pivot A moves with a cart coordinate x; S hangs at
