@@ -24,7 +24,7 @@ fn derive(b: Bencher, n: usize) {
     b.bench(|| {
         let k = kinematics::derive(&m);
         let e = energy::derive(&m, &k);
-        lagrange::derive(&k, &e)
+        lagrange::derive(&m, &k, &e)
     });
 }
 
@@ -33,7 +33,7 @@ fn linearize(b: Bencher, n: usize) {
     let m = pendulum(n);
     let k = kinematics::derive(&m);
     let e = energy::derive(&m, &k);
-    let eom = lagrange::derive(&k, &e);
+    let eom = lagrange::derive(&m, &k, &e);
     let lin = m.linearize.clone().unwrap();
     b.bench(|| {
         let l = linearize::derive(&m, &k, &eom, &lin);

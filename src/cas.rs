@@ -4,16 +4,31 @@
 //! Every other stage works through these functions, so the derivation reads in the
 //! notes' vocabulary and the computer algebra stays replaceable.
 
+use std::cell::RefCell;
+use std::collections::HashMap;
+
 use symbolica::atom::{Atom, AtomCore, AtomView, Symbol};
 use symbolica::coefficient::CoefficientView;
-use symbolica::id::Replacement;
 use symbolica::symbol;
 
 use crate::expr::Expr;
 
+thread_local! {
+    /// Symbols by name: looking a name up in Symbolica's registry parses it and checks
+    /// the licence each time, which dominated small derivatives.
+    static SYMBOLS: RefCell<HashMap<String, Symbol>> = RefCell::new(HashMap::new());
+}
+
 /// The Symbolica symbol of a model name.
 pub fn symbol(name: &str) -> Symbol {
-    symbol!(name)
+    SYMBOLS.with(|m| {
+        if let Some(s) = m.borrow().get(name) {
+            return *s;
+        }
+        let s = symbol!(name);
+        m.borrow_mut().insert(name.to_string(), s);
+        s
+    })
 }
 
 /// The atom of a model name.
@@ -120,13 +135,42 @@ pub fn d(a: &Atom, x: &str) -> Atom {
     a.derivative(symbol(x))
 }
 
+/// The sum of the atoms, added pairwise so that long sums cost O(N log N) merges.
+pub fn sum(mut xs: Vec<Atom>) -> Atom {
+    while xs.len() > 1 {
+        let mut next = Vec::with_capacity(xs.len().div_ceil(2));
+        let mut it = xs.into_iter();
+        while let Some(a) = it.next() {
+            next.push(match it.next() {
+                Some(b) => a + b,
+                None => a,
+            });
+        }
+        xs = next;
+    }
+    xs.pop().unwrap_or_default()
+}
+
+/// The indices of the names that occur in the atom, in the order of `names`.
+pub fn depends_on(a: &Atom, names: &[String]) -> Vec<usize> {
+    let present = a.get_all_symbols(false);
+    names.iter().enumerate().filter(|(_, n)| present.contains(&symbol(n))).map(|(i, _)| i).collect()
+}
+
 /// Substitutes symbols by atoms, all at once.
 pub fn subs(a: &Atom, pairs: &[(String, Atom)]) -> Atom {
     if pairs.is_empty() {
         return a.clone();
     }
-    let reps: Vec<Replacement> = pairs.iter().map(|(s, v)| Replacement::new(var(s).to_pattern(), v.clone())).collect();
-    a.replace_multiple(&reps)
+    let map: HashMap<Symbol, &Atom> = pairs.iter().map(|(s, v)| (symbol(s), v)).collect();
+    // One walk with a table lookup per variable; pattern matching is far slower here.
+    a.replace_map(|v, _ctx, out| {
+        if let AtomView::Var(x) = v {
+            if let Some(r) = map.get(&x.get_symbol()) {
+                **out = (*r).clone();
+            }
+        }
+    })
 }
 
 /// Cancels common factors of numerators and denominators.
@@ -193,6 +237,30 @@ mod tests {
         // A parameter called `pi` or `e` is the model's symbol, not Symbolica's constant.
         let a = to_atom(&parse("pi*e").unwrap());
         assert_eq!(d(&a, "pi"), var("e"));
+    }
+
+    #[test]
+    fn pairwise_sum_equals_the_running_sum() {
+        let xs: Vec<Atom> = (0..37).map(|i| to_atom(&parse(&format!("x{i}*sin(y) + {i}")).unwrap())).collect();
+        let running = xs.iter().fold(Atom::new(), |acc, x| acc + x);
+        assert_eq!(sum(xs), running);
+        assert_eq!(sum(vec![]), Atom::new());
+    }
+
+    #[test]
+    fn dependencies_are_listed_in_the_order_of_the_names() {
+        let a = to_atom(&parse("q3*sin(q1) + t").unwrap());
+        let names: Vec<String> = ["q1", "q2", "q3", "t"].iter().map(|s| s.to_string()).collect();
+        assert_eq!(depends_on(&a, &names), vec![0, 2, 3]);
+    }
+
+    #[test]
+    fn substitution_reaches_into_functions_and_powers() {
+        let a = to_atom(&parse("sin(x)^2 + cos(x - y) + (1 + x)^y").unwrap());
+        let b = subs(&a, &[("x".into(), num(0, 1)), ("y".into(), num(0, 1))]);
+        // sin(0)^2 + cos(0) + 1^0.
+        let v = to_expr(&b).eval(&|_| None).unwrap();
+        assert!((v - 2.0).abs() < 1e-15, "{}", to_expr(&b));
     }
 
     #[test]

@@ -51,22 +51,26 @@ pub fn apply(j: &[[Atom; 3]; 3], w: &V3) -> V3 {
 }
 
 fn kinetic(m: &Model, k: &Kinematics) -> Atom {
-    let mut t = Atom::new();
+    // Each body's T is compacted on its own: the expanded sum over all bodies is far
+    // larger than the sum of the compacted parts.
+    let mut parts = Vec::new();
     for (i, (b, bk)) in m.bodies.iter().zip(&k.bodies).enumerate() {
         let mass = cas::to_atom(&b.mass);
-        match (inertia(m, i), &bk.rotation, &b.reference_point) {
-            (Some(js), Some(r), Some(rp)) => t += kinetic_about_reference(k, &mass, &js, r, rp),
+        let t = match (inertia(m, i), &bk.rotation, &b.reference_point) {
+            (Some(js), Some(r), Some(rp)) => kinetic_about_reference(k, &mass, &js, r, rp),
             (js, r, _) => {
                 let v = &bk.point.velocity;
-                t += &mass * dot(v, v) / Atom::num(2);
+                let mut t = &mass * dot(v, v) / Atom::num(2);
                 if let (Some(j), Some(r)) = (js, r) {
                     let w = &r.omega_body;
                     t += dot(w, &apply(&j, w)) / Atom::num(2);
                 }
+                t
             }
-        }
+        };
+        parts.push(simplify(&t));
     }
-    simplify(&t)
+    simplify(&cas::sum(parts))
 }
 
 /// T = ½ m v_Aᵀ v_A + m v_Aᵀ (ω × r_AS) + ½ ωᵀ J_A ω (3.127), in body components, with

@@ -2,8 +2,9 @@
 //! the form M(q) q̈ + h(q, q̇, t) = Q (3.148), and the Newton–Euler projection as an
 //! independent second route.
 //!
-//! Lagrange: with p = ∂T/∂q̇, M = ∂p/∂q̇ and
-//! h = Σⱼ (∂p/∂qⱼ) q̇ⱼ + ∂p/∂t − ∂T/∂q + ∂V/∂q + ∂D/∂q̇ (the q̈ part of d/dt p is M q̈).
+//! Lagrange: T is written as the quadratic form ½ q̇ᵀ M q̇ + bᵀ q̇ + T₀ in q̇ (see
+//! [`QuadraticForm`]), and d/dt ∂T/∂q̇ − ∂T/∂q + ∂V/∂q + ∂D/∂q̇ is taken term by term;
+//! the q̈ part of d/dt ∂T/∂q̇ is M q̈.
 //!
 //! Projection: M = Σ (m J_Tᵀ J_T + J_Rᵀ J_S J_R) and
 //! h = Σ (m J_Tᵀ a⁰ + J_Rᵀ (J_S Kω̇⁰ + Kω × J_S Kω)) + ∂V/∂q + ∂D/∂q̇, where a⁰ and
@@ -29,22 +30,141 @@ pub struct Eom {
     pub q: Vec<Atom>,
 }
 
-/// Lagrange's equations from the energies.
-pub fn derive(k: &Kinematics, e: &Energies) -> Eom {
+/// T as a quadratic form in q̇: T = ½ q̇ᵀ M q̇ + bᵀ q̇ + T₀ (notes 3.130).
+///
+/// Per body, with J_S = ∂r_S/∂q, the rotation Jacobian J_R = ∂(Kω)/∂q̇ and the
+/// explicit-time parts ∂r_S/∂t and Kω_t = Kω − J_R q̇:
+/// M = Σ m J_Sᵀ J_S + J_Rᵀ J_S J_R, b = Σ m J_Sᵀ ∂r_S/∂t + J_Rᵀ J_S Kω_t,
+/// T₀ = Σ ½ m |∂r_S/∂t|² + ½ Kω_tᵀ J_S Kω_t. These are the q̇-derivatives of the
+/// bodies' T taken in closed form, so no expanded T is differentiated.
+#[derive(Clone, Debug)]
+pub struct QuadraticForm {
+    /// M(q, t), f×f, symmetric.
+    pub m: Matrix,
+    /// b(q, t).
+    pub b: Vec<Atom>,
+    /// T₀(q, t).
+    pub t0: Atom,
+}
+
+/// The quadratic form of T from the kinematics.
+pub fn quadratic_form(m: &Model, k: &Kinematics) -> QuadraticForm {
     let s = &k.symbols;
-    let p: Vec<Atom> = s.qd.iter().map(|v| simplify(&cas::d(&e.kinetic, v))).collect();
-    let mass_matrix = p.iter().map(|pk| s.qd.iter().map(|v| simplify(&cas::d(pk, v))).collect()).collect();
-    let h = (0..s.dof())
-        .map(|c| {
-            let mut x = cas::d(&p[c], &s.t);
-            for j in 0..s.dof() {
-                x += cas::d(&p[c], &s.q[j]) * cas::var(&s.qd[j]);
+    let f = s.dof();
+    let mut mm: Vec<Vec<Vec<Atom>>> = vec![vec![Vec::new(); f]; f];
+    let mut b: Vec<Vec<Atom>> = vec![Vec::new(); f];
+    let mut t0: Vec<Atom> = Vec::new();
+    let zero_qd: Vec<(String, Atom)> = s.qd.iter().map(|v| (v.clone(), Atom::new())).collect();
+    for (i, (body, bk)) in m.bodies.iter().zip(&k.bodies).enumerate() {
+        let mass = cas::to_atom(&body.mass);
+        // Translation: weight m, Jacobian J_S, explicit-time velocity ∂r_S/∂t.
+        let jt = &bk.point.jacobian;
+        let vt = &bk.point.jacobian_t;
+        let mut parts: Vec<(Matrix, V3, [[Atom; 3]; 3])> = vec![(jt.clone(), vt.clone(), scaled_identity(&mass))];
+        if let (Some(js), Some(rot)) = (energy::inertia(m, i), &bk.rotation) {
+            let jr = &rot.jacobian_body;
+            let wt: V3 = rot.omega_body.clone().map(|w| simplify(&cas::subs(&w, &zero_qd)));
+            parts.push((jr.clone(), wt, js));
+        }
+        for (jac, vt, weight) in &parts {
+            let cols: Vec<usize> = (0..f).filter(|&c| (0..3).any(|x| !jac[x][c].is_zero())).collect();
+            // Weighted columns W J_c.
+            let wj: Vec<V3> =
+                (0..f).map(|c| energy::apply(weight, &std::array::from_fn(|x| jac[x][c].clone()))).collect();
+            for (ai, &a) in cols.iter().enumerate() {
+                for &c in &cols[ai..] {
+                    mm[a][c].push(column_dot_v(jac, a, &wj[c]));
+                }
             }
-            x = x - cas::d(&e.kinetic, &s.q[c]) + cas::d(&e.potential, &s.q[c]) + cas::d(&e.dissipation, &s.qd[c]);
-            simplify(&x)
-        })
-        .collect();
-    Eom { mass_matrix, h, q: e.generalized_forces.clone() }
+            if vt.iter().any(|x| !x.is_zero()) {
+                let wv = energy::apply(weight, vt);
+                for &a in &cols {
+                    b[a].push(column_dot_v(jac, a, &wv));
+                }
+                t0.push(dot(vt, &wv) / Atom::num(2));
+            }
+        }
+    }
+    let mut m_out: Matrix = vec![vec![Atom::new(); f]; f];
+    for a in 0..f {
+        for c in a..f {
+            let e = simplify(&cas::sum(std::mem::take(&mut mm[a][c])));
+            m_out[c][a] = e.clone();
+            m_out[a][c] = e;
+        }
+    }
+    QuadraticForm { m: m_out, b: b.into_iter().map(|x| simplify(&cas::sum(x))).collect(), t0: simplify(&cas::sum(t0)) }
+}
+
+fn scaled_identity(x: &Atom) -> [[Atom; 3]; 3] {
+    std::array::from_fn(|i| std::array::from_fn(|j| if i == j { x.clone() } else { Atom::new() }))
+}
+
+/// Column c of a 3×f matrix dotted with a 3-vector.
+fn column_dot_v(a: &Matrix, c: usize, v: &V3) -> Atom {
+    (0..3).fold(Atom::new(), |acc, x| acc + &a[x][c] * &v[x])
+}
+
+/// Lagrange's equations (3.147) applied to T = ½ q̇ᵀ M q̇ + bᵀ q̇ + T₀, V and D:
+///
+/// hⱼ = Σₖₗ (∂Mⱼₖ/∂qₗ − ½ ∂Mₖₗ/∂qⱼ) q̇ₖ q̇ₗ + Σₖ ∂Mⱼₖ/∂t q̇ₖ + Σₗ (∂bⱼ/∂qₗ − ∂bₗ/∂qⱼ) q̇ₗ
+///      + ∂bⱼ/∂t − ∂T₀/∂qⱼ + ∂V/∂qⱼ + ∂D/∂q̇ⱼ.
+///
+/// Only the derivatives by the variables an entry contains are taken.
+pub fn derive(m: &Model, k: &Kinematics, e: &Energies) -> Eom {
+    let s = &k.symbols;
+    let f = s.dof();
+    let qf = quadratic_form(m, k);
+    let qd = s.qd_atoms();
+    let t = std::slice::from_ref(&s.t);
+    let mut h: Vec<Vec<Atom>> = vec![Vec::new(); f];
+    for a in 0..f {
+        for c in a..f {
+            let mac = &qf.m[a][c];
+            if mac.is_zero() {
+                continue;
+            }
+            for d in cas::depends_on(mac, &s.q) {
+                let x = simplify(&cas::d(mac, &s.q[d]));
+                if a == c {
+                    h[a].push(&x * &qd[a] * &qd[d]);
+                    h[d].push(-(&x * &qd[a] * &qd[a]) / Atom::num(2));
+                } else {
+                    h[a].push(&x * &qd[c] * &qd[d]);
+                    h[c].push(&x * &qd[a] * &qd[d]);
+                    h[d].push(-(&x * &qd[a] * &qd[c]));
+                }
+            }
+            if !cas::depends_on(mac, t).is_empty() {
+                let x = cas::d(mac, &s.t);
+                h[a].push(&x * &qd[c]);
+                if a != c {
+                    h[c].push(&x * &qd[a]);
+                }
+            }
+        }
+    }
+    for j in 0..f {
+        let bj = &qf.b[j];
+        if bj.is_zero() {
+            continue;
+        }
+        for l in cas::depends_on(bj, &s.q) {
+            let x = cas::d(bj, &s.q[l]);
+            h[j].push(&x * &qd[l]);
+            h[l].push(-(&x * &qd[j]));
+        }
+        h[j].push(cas::d(bj, &s.t));
+    }
+    for j in cas::depends_on(&qf.t0, &s.q) {
+        h[j].push(-cas::d(&qf.t0, &s.q[j]));
+    }
+    for j in 0..f {
+        h[j].push(cas::d(&e.potential, &s.q[j]));
+        h[j].push(cas::d(&e.dissipation, &s.qd[j]));
+    }
+    let h = h.into_iter().map(|x| simplify(&cas::sum(x))).collect();
+    Eom { mass_matrix: qf.m, h, q: e.generalized_forces.clone() }
 }
 
 /// The Newton–Euler equations projected with the Jacobians (the second route).

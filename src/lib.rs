@@ -170,7 +170,7 @@ pub fn derive(model: Model, options: &Options, progress: &mut dyn FnMut(&str)) -
     let energies = energy::derive(&model, &kinematics);
     progress("equations of motion");
     let eom = match options.method {
-        Method::Lagrange => lagrange::derive(&kinematics, &energies),
+        Method::Lagrange => lagrange::derive(&model, &kinematics, &energies),
         Method::Projection => lagrange::project(&model, &kinematics, &energies),
     };
     let linearized = model.linearize.as_ref().map(|lin| {

@@ -65,27 +65,42 @@ pub fn derive(model: &Model, k: &Kinematics, eom: &Eom, lin: &Linearize) -> Line
     let reference_inputs: Vec<Atom> = lin.inputs.iter().map(cas::to_atom).collect();
     let qd_r: Vec<Atom> = reference.iter().map(|x| simplify(&cas::d(x, t))).collect();
     let qdd_r: Vec<Atom> = qd_r.iter().map(|x| simplify(&cas::d(x, t))).collect();
-    let mut at: Vec<(String, Atom)> = Vec::new();
-    for i in 0..f {
-        at.push((s.q[i].clone(), reference[i].clone()));
-        at.push((s.qd[i].clone(), qd_r[i].clone()));
-        at.push((s.qdd[i].clone(), qdd_r[i].clone()));
-    }
-    for (u, v) in model.inputs.iter().zip(&reference_inputs) {
-        at.push((u.clone(), v.clone()));
-    }
+    // The reference, split by kind of variable: a partial derivative by q at the
+    // reference may take q̇, q̈, u at their reference values first (and vice versa),
+    // which shrinks h before it is differentiated.
+    let pos: Vec<(String, Atom)> = s.q.iter().cloned().zip(reference.iter().cloned()).collect();
+    let mut rates: Vec<(String, Atom)> = s.qd.iter().cloned().zip(qd_r.iter().cloned()).collect();
+    rates.extend(s.qdd.iter().cloned().zip(qdd_r.iter().cloned()));
+    let ins: Vec<(String, Atom)> = model.inputs.iter().cloned().zip(reference_inputs.iter().cloned()).collect();
+    let join = |parts: &[&[(String, Atom)]]| -> Vec<(String, Atom)> { parts.concat() };
+    let at = join(&[&pos, &rates, &ins]);
     let here = |a: &Atom| simplify(&cas::subs(a, &at));
     let phi: Vec<Atom> = (0..f).map(|i| &eom.h[i] - &eom.q[i]).collect();
     let m_qdd: Vec<Atom> = (0..f).map(|i| crate::kinematics::dot(&eom.mass_matrix[i], &qdd_r)).collect();
-    let p: Matrix = (0..f).map(|i| (0..f).map(|j| here(&cas::d(&phi[i], &s.qd[j]))).collect()).collect();
-    let r: Matrix = (0..f)
-        .map(|i| (0..f).map(|j| here(&(cas::d(&phi[i], &s.q[j]) + cas::d(&m_qdd[i], &s.q[j])))).collect())
-        .collect();
+    // P = ∂Φ/∂q̇ with q, u at the reference; R = ∂(Φ + M q̈_r)/∂q with q̇, q̈, u there.
+    let not_pos = join(&[&rates, &ins]);
+    let not_rates = join(&[&pos, &ins]);
+    let phi_rates: Vec<Atom> = phi.iter().map(|x| cas::subs(x, &not_rates)).collect();
+    let phi_pos: Vec<Atom> = (0..f).map(|i| cas::subs(&(&phi[i] + &m_qdd[i]), &not_pos)).collect();
+    let jacobian = |xs: &[Atom], vars: &[String]| -> Matrix {
+        xs.iter()
+            .map(|x| {
+                let deps = cas::depends_on(x, vars);
+                (0..vars.len())
+                    .map(|j| if deps.contains(&j) { here(&cas::d(x, &vars[j])) } else { Atom::new() })
+                    .collect()
+            })
+            .collect()
+    };
+    let p = jacobian(&phi_rates, &s.qd);
+    let r = jacobian(&phi_pos, &s.q);
     let m: Matrix = eom.mass_matrix.iter().map(|row| row.iter().map(here).collect()).collect();
     let fm: Matrix = if model.inputs.is_empty() {
         (0..f).map(|i| (0..f).map(|j| Atom::num(i64::from(i == j))).collect()).collect()
     } else {
-        (0..f).map(|i| model.inputs.iter().map(|u| here(&cas::d(&eom.q[i], u))).collect()).collect()
+        let not_ins = join(&[&pos, &rates]);
+        let q_ins: Vec<Atom> = eom.q.iter().map(|x| cas::subs(x, &not_ins)).collect();
+        jacobian(&q_ins, &model.inputs)
     };
     let residual: Vec<Atom> = (0..f).map(|i| here(&(&m_qdd[i] + &phi[i]))).collect();
     let (c, g) = split(&p);

@@ -10,7 +10,7 @@
 //! so that, e.g., the double pendulum's M₁₂ comes out as `m2*l1*l2*cos(phi1 - phi2)`.
 //! Each rule is an identity, so the result equals the input for every value.
 
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, HashMap};
 
 use symbolica::atom::Atom;
 
@@ -52,15 +52,19 @@ fn is_rate_factor(f: &Expr) -> bool {
 /// factored (`(m1 + m2)*l1^2*phi1_dot^2/2`). Equal in value to the input.
 pub fn present(a: &Atom) -> Expr {
     let e = cas::to_expr(a);
-    let Expr::Add(ts) = &e else { return factor_expr(&e) };
+    let Expr::Add(ts) = &e else { return e };
     let mut groups: Vec<(Vec<Expr>, Vec<Expr>)> = Vec::new();
+    let mut index: HashMap<Vec<Expr>, usize> = HashMap::new();
     for t in ts {
         let Term { coef, factors } = split(t);
         let (rates, rest): (Vec<Expr>, Vec<Expr>) = factors.into_iter().partition(is_rate_factor);
         let c = join(coef, rest);
-        match groups.iter_mut().find(|(r, _)| *r == rates) {
-            Some((_, cs)) => cs.push(c),
-            None => groups.push((rates, vec![c])),
+        match index.get(&rates) {
+            Some(&g) => groups[g].1.push(c),
+            None => {
+                index.insert(rates.clone(), groups.len());
+                groups.push((rates, vec![c]));
+            }
         }
     }
     if groups.len() == ts.len() {
@@ -82,22 +86,114 @@ pub fn present(a: &Atom) -> Expr {
     }
 }
 
-/// Symbolica's factorisation of a sum with few terms, where it prints shorter; other
-/// expressions as they are.
+/// A sum with its common factor taken out (`l1*l2*(m2 + m3)`), where that prints
+/// shorter; other expressions as they are. Small cofactors are factored further by
+/// Symbolica.
 fn factor_expr(e: &Expr) -> Expr {
-    let a = cas::to_atom(e);
-    let plain = cas::to_expr(&a);
-    match &e {
-        Expr::Add(ts) if ts.len() <= 40 => {
-            let f = cas::to_expr(&cas::factor(&a));
-            if f.to_string().len() < plain.to_string().len() {
-                f
-            } else {
-                plain
-            }
-        }
-        _ => plain,
+    let plain = cas::to_expr(&cas::to_atom(e));
+    let Expr::Add(ts) = &plain else { return plain };
+    let Some((common, rest)) = content(ts) else {
+        return factor_small(&plain).unwrap_or(plain);
+    };
+    let cofactor = factor_small(&rest).unwrap_or(rest);
+    let mut fs = common;
+    fs.push(cofactor);
+    let f = cas::to_expr(&cas::to_atom(&Expr::Mul(fs)));
+    if f.to_string().len() < plain.to_string().len() {
+        f
+    } else {
+        plain
     }
+}
+
+/// Symbolica's factorisation of a sum of at most [`FACTOR_TERMS`] terms, if it is shorter.
+fn factor_small(e: &Expr) -> Option<Expr> {
+    let Expr::Add(ts) = e else { return None };
+    if ts.len() > FACTOR_TERMS {
+        return None;
+    }
+    let f = cas::to_expr(&cas::factor(&cas::to_atom(e)));
+    (f.to_string().len() < e.to_string().len()).then_some(f)
+}
+
+/// Sums longer than this are not given to the (superlinear) factorisation.
+const FACTOR_TERMS: usize = 8;
+
+/// The factors every term has (a rational content and the powers of common bases,
+/// at their smallest exponent) and the sum of what is left of each term; `None` if
+/// the terms share nothing but ±1.
+fn content(ts: &[Expr]) -> Option<(Vec<Expr>, Expr)> {
+    let parts: Vec<((i128, i128), Powers)> = ts
+        .iter()
+        .map(|t| {
+            let Term { coef, factors } = split(t);
+            (coef, factors.into_iter().map(power).collect())
+        })
+        .collect();
+    let (num, den) = parts.iter().fold((0i128, 1i128), |(n, d), ((a, b), _)| (gcd(n, a.abs()), lcm(d, *b)));
+    let num = if num == 0 { 1 } else { num };
+    // Bases with a positive exponent in every term, at the smallest.
+    let mut common: Vec<(Expr, i128)> = parts[0].1.iter().filter(|(_, k)| *k > 0).cloned().collect();
+    for (_, fs) in &parts[1..] {
+        common.retain_mut(|(b, k)| match fs.iter().find(|(c, j)| c == b && *j > 0) {
+            Some((_, j)) => {
+                *k = (*k).min(*j);
+                true
+            }
+            None => false,
+        });
+    }
+    if common.is_empty() && (num, den) == (1, 1) {
+        return None;
+    }
+    let rest: Vec<Expr> = parts
+        .iter()
+        .map(|((a, b), fs)| {
+            // (a/b) / (num/den), exact: den is a multiple of b and num divides a.
+            let c = (a / num * (den / b), 1);
+            let mut left: Vec<Expr> = Vec::new();
+            for (base, k) in fs {
+                let k = k - common.iter().find(|(c, _)| c == base).map_or(0, |(_, j)| *j);
+                if k != 0 {
+                    left.push(if k == 1 {
+                        base.clone()
+                    } else {
+                        Expr::Pow(Box::new(base.clone()), Box::new(Expr::int(k)))
+                    });
+                }
+            }
+            join(c, left)
+        })
+        .collect();
+    let mut fs = vec![Expr::Num(num, den)];
+    fs.extend(common.into_iter().map(|(b, k)| if k == 1 { b } else { Expr::Pow(Box::new(b), Box::new(Expr::int(k))) }));
+    Some((fs, Expr::Add(rest)))
+}
+
+/// The factors of a term as (base, integer exponent).
+type Powers = Vec<(Expr, i128)>;
+
+/// A factor as (base, integer exponent).
+fn power(f: Expr) -> (Expr, i128) {
+    match f {
+        Expr::Pow(b, e) => match *e {
+            Expr::Num(k, 1) => (*b, k),
+            e => (Expr::Pow(b, Box::new(e)), 1),
+        },
+        f => (f, 1),
+    }
+}
+
+fn gcd(a: i128, b: i128) -> i128 {
+    if b == 0 {
+        a
+    } else {
+        gcd(b, a % b)
+    }
+}
+
+fn lcm(a: i128, b: i128) -> i128 {
+    a / gcd(a, b) * b
 }
 
 /// coef · rates as one product.
@@ -300,6 +396,27 @@ mod tests {
     fn unequal_coefficients_are_left_alone() {
         assert_eq!(s("a*cos(p)*cos(q) + b*sin(p)*sin(q)"), n("a*cos(p)*cos(q) + b*sin(p)*sin(q)"));
         assert_eq!(s("2*sin(x)^2 + cos(x)^2"), n("2*sin(x)^2 + cos(x)^2"));
+    }
+
+    fn p(x: &str) -> String {
+        present(&cas::to_atom(&parse(x).unwrap())).to_string()
+    }
+
+    #[test]
+    fn the_common_factor_of_a_sum_is_taken_out() {
+        assert_eq!(p("l1*l2*m2*cos(x) + l1*l2*m3*cos(x) + l1*l2*m4*cos(x)"), "l1*l2*cos(x)*(m2 + m3 + m4)");
+        assert_eq!(p("2*a*b^2*x + 4*a*b*y"), "2*a*b*(b*x + 2*y)");
+        assert_eq!(p("a/2 + b/3"), "a/2 + b/3");
+        // Grouped by velocities, each coefficient with its own common factor.
+        assert_eq!(p("a*b*m1*x_dot^2 + a*b*m2*x_dot^2 + b*x_dot"), "a*b*(m1 + m2)*x_dot^2 + b*x_dot");
+        // Taken out only where that prints shorter.
+        assert_eq!(p("a*m1 + a*m2"), "a*m1 + a*m2");
+    }
+
+    #[test]
+    fn nothing_in_common_leaves_the_sum_alone() {
+        assert_eq!(p("a + b*c"), "a + b*c");
+        assert_eq!(p("-a + b"), "-a + b");
     }
 
     #[test]

@@ -27,7 +27,7 @@ fn assert_same(a: &Atom, expected: &str) {
 fn derive(m: &Model) -> (Kinematics, Energies, Eom) {
     let k = kinematics::derive(m);
     let e = energy::derive(m, &k);
-    let eom = lagrange::derive(&k, &e);
+    let eom = lagrange::derive(m, &k, &e);
     (k, e, eom)
 }
 
@@ -53,6 +53,29 @@ fn lagrange_equals_newton_euler_projection_on_every_example() {
                 assert_close(*a, *b, 1e-12, &format!("{name} M"));
             }
             for (a, b) in vector(&env, &eom.h).iter().zip(vector(&env, &proj.h).iter()) {
+                assert_close(*a, *b, 1e-12, &format!("{name} h"));
+            }
+        }
+    }
+}
+
+#[test]
+fn lagrange_equals_the_textbook_differentiation_of_t_exactly_on_every_example() {
+    // The library forms M, b, T₀ from the Jacobians; here T itself is differentiated.
+    for (name, m) in examples() {
+        let (k, e, eom) = derive(&m);
+        let book = lagrange_from_t(&k, &e);
+        let f = m.dof();
+        for i in 0..f {
+            for j in 0..f {
+                let d = simplify(&(&eom.mass_matrix[i][j] - &book.mass_matrix[i][j]));
+                assert!(d.is_zero(), "{name} M[{i}][{j}] differs by {}", cas::to_expr(&d));
+            }
+        }
+        let mut rng = Rng::new(4);
+        for _ in 0..20 {
+            let env = random_state(&m, &mut rng);
+            for (a, b) in vector(&env, &eom.h).iter().zip(vector(&env, &book.h).iter()) {
                 assert_close(*a, *b, 1e-12, &format!("{name} h"));
             }
         }
@@ -209,7 +232,7 @@ fn kinetic_energy_about_a_reference_point_has_the_coupling_term_3_127() {
     let k = kinematics::derive(&about_a);
     let ea = energy::derive(&about_a, &k);
     assert!(simplify(&(&es.kinetic - &ea.kinetic)).is_zero(), "T about A (with coupling term and Steiner) = T about S");
-    let eom_a = lagrange::derive(&k, &ea);
+    let eom_a = lagrange::derive(&about_a, &k, &ea);
     for i in 0..4 {
         assert!(simplify(&(&eom_s.h[i] - &eom_a.h[i])).is_zero());
     }

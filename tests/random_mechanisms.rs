@@ -140,8 +140,9 @@ fn check(m: &Model) {
     let name = m.name.clone();
     let k = kinematics::derive(m);
     let e = energy::derive(m, &k);
-    let eom = lagrange::derive(&k, &e);
+    let eom = lagrange::derive(m, &k, &e);
     let proj = lagrange::project(m, &k, &e);
+    let book = lagrange_from_t(&k, &e);
     let s = &k.symbols;
     let qd = s.qd_atoms();
     let pt: Vec<Atom> = s.qd.iter().map(|v| cas::d(&e.kinetic, v)).collect();
@@ -159,6 +160,9 @@ fn check(m: &Model) {
         assert!((&mm - &mp).amax() <= 1e-12 * mm.amax().max(1.0), "{name}: M Lagrange = projection");
         let (hl, hp) = (vector(&env, &eom.h), vector(&env, &proj.h));
         assert!((&hl - &hp).amax() <= 1e-11 * hl.amax().max(1.0), "{name}: h Lagrange = projection\n{hl}\n{hp}");
+        let (mb, hb) = (mass(&env, &book.mass_matrix), vector(&env, &book.h));
+        assert!((&mm - &mb).amax() <= 1e-12 * mm.amax().max(1.0), "{name}: M = ∂²T/∂q̇²");
+        assert!((&hl - &hb).amax() <= 1e-11 * hl.amax().max(1.0), "{name}: h = textbook Lagrange\n{hl}\n{hb}");
         let qdd = mm.lu().solve(&(vector(&env, &eom.q) - hl)).unwrap();
         for (q, a) in m.coordinates.iter().zip(qdd.iter()) {
             env.set(&Model::acceleration(q), *a);

@@ -965,7 +965,19 @@ impl Lowering {
         let mut xs: Vec<Expr> =
             xs.into_iter().map(|x| if self.width(&x) + 2 > half { self.hoist(x) } else { x }).collect();
         while xs.len() > 2 && self.width(&make(xs.clone())) > budget {
-            let k = (2..xs.len()).rev().find(|&k| self.width(&make(xs[..k].to_vec())) <= self.let_budget).unwrap_or(2);
+            // The longest prefix of at least 2 operands that fits: a prefix prints no
+            // shorter than its own prefixes, so bisection finds it.
+            let fits = |k: usize| self.width(&make(xs[..k].to_vec())) <= self.let_budget;
+            let (mut lo, mut hi) = (2, xs.len() - 1);
+            while lo < hi {
+                let mid = (lo + hi).div_ceil(2);
+                if fits(mid) {
+                    lo = mid;
+                } else {
+                    hi = mid - 1;
+                }
+            }
+            let k = lo;
             let head = self.hoist(make(xs[..k].to_vec()));
             xs.splice(..k, [head]);
         }

@@ -72,3 +72,26 @@ pub fn close(a: f64, b: f64, tol: f64) -> bool {
 pub fn assert_close(a: f64, b: f64, tol: f64, what: &str) {
     assert!(close(a, b, tol), "{what}: {a} vs {b} (diff {:e})", (a - b).abs());
 }
+
+/// Lagrange's equations the textbook way, as an independent route for the tests: p =
+/// ∂T/∂q̇ and M = ∂p/∂q̇ of the whole T, h = Σⱼ (∂p/∂qⱼ) q̇ⱼ + ∂p/∂t − ∂T/∂q + ∂V/∂q +
+/// ∂D/∂q̇. (The library takes the q̇-derivatives of T in closed form instead.)
+#[allow(dead_code)]
+pub fn lagrange_from_t(k: &eomgen::kinematics::Kinematics, e: &eomgen::energy::Energies) -> eomgen::lagrange::Eom {
+    use eomgen::cas;
+    use eomgen::simplify::simplify;
+    let s = &k.symbols;
+    let p: Vec<_> = s.qd.iter().map(|v| simplify(&cas::d(&e.kinetic, v))).collect();
+    let mass_matrix = p.iter().map(|pk| s.qd.iter().map(|v| simplify(&cas::d(pk, v))).collect()).collect();
+    let h = (0..s.dof())
+        .map(|c| {
+            let mut x = cas::d(&p[c], &s.t);
+            for j in 0..s.dof() {
+                x += cas::d(&p[c], &s.q[j]) * cas::var(&s.qd[j]);
+            }
+            x = x - cas::d(&e.kinetic, &s.q[c]) + cas::d(&e.potential, &s.q[c]) + cas::d(&e.dissipation, &s.qd[c]);
+            simplify(&x)
+        })
+        .collect();
+    eomgen::lagrange::Eom { mass_matrix, h, q: e.generalized_forces.clone() }
+}
