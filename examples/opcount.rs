@@ -18,6 +18,15 @@ fn ops(e: &Expr) -> usize {
     }
 }
 
+fn trig_calls(e: &Expr) -> usize {
+    match e {
+        Expr::Num(..) | Expr::Sym(_) => 0,
+        Expr::Add(xs) | Expr::Mul(xs) => xs.iter().map(trig_calls).sum(),
+        Expr::Pow(b, x) => trig_calls(b) + trig_calls(x),
+        Expr::Fun(f, xs) => usize::from(f == "sin" || f == "cos") + xs.iter().map(trig_calls).sum::<usize>(),
+    }
+}
+
 fn main() {
     for n in std::env::args().skip(1).filter_map(|a| a.parse::<usize>().ok()) {
         let m = eomgen::model::from_str(&eomgen::generators::planar_pendulum(n)).unwrap();
@@ -27,9 +36,16 @@ fn main() {
         let raw: usize = roots.iter().map(ops).sum();
         let shared = eomgen::emit::rust::cse(&roots, &|i| format!("x{i}"));
         let after: usize = shared.defs.iter().chain(&shared.roots).map(ops).sum();
+        // As `rhs` computes them: sines and cosines of angle differences expanded.
+        let fast: Vec<Expr> = roots.iter().map(eomgen::emit::rust_trig::expand_angle_sums).collect();
+        let shared_fast = eomgen::emit::rust::cse(&fast, &|i| format!("x{i}"));
+        let after_fast: usize = shared_fast.defs.iter().chain(&shared_fast.roots).map(ops).sum();
+        let calls = |es: &[Expr]| es.iter().map(trig_calls).sum::<usize>();
         eprintln!(
-            "n = {n}: M and h {raw} operations as derived, {after} after CSE ({} shared subexpressions)",
-            shared.defs.len()
+            "n = {n}: M and h {raw} operations as derived, {after} after CSE ({} sin/cos calls); \
+             with angle sums expanded (as in rhs) {after_fast} ({} sin/cos calls)",
+            calls(&[shared.defs.clone(), shared.roots.clone()].concat()),
+            calls(&[shared_fast.defs.clone(), shared_fast.roots.clone()].concat()),
         );
     }
 }

@@ -180,6 +180,16 @@ fn normalize_signs(fs: &mut Vec<Expr>) {
     }
 }
 
+impl Expr {
+    /// −self, keeping the invariants (a sum is negated term by term).
+    pub fn negated(&self) -> Expr {
+        match self {
+            Expr::Add(ts) => Expr::Add(ts.iter().map(negate).collect()),
+            t => negate(t),
+        }
+    }
+}
+
 /// −t for one term of a sum.
 fn negate(t: &Expr) -> Expr {
     match t {

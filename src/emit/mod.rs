@@ -7,3 +7,4 @@ pub mod latex;
 pub mod latex_expr;
 pub mod rust;
 pub mod rust_expr;
+pub mod rust_trig;

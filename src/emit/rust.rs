@@ -37,6 +37,7 @@ use serde::Serialize;
 
 use crate::emit::ir::{Doc, ExprMatrix};
 use crate::emit::rust_expr::{rust, rust_ident};
+use crate::emit::rust_trig::expand_angle_sums;
 use crate::expr::Expr;
 
 /// The module skeleton.
@@ -120,6 +121,7 @@ struct Context {
     mass_matrix: Function,
     h: Function,
     generalized_forces: Function,
+    rhs_terms: Function,
     energy: Function,
     dissipation: Function,
     positions: Function,
@@ -199,6 +201,7 @@ impl Context {
             mass_matrix: f.mass_matrix(&doc.mass_matrix),
             h: f.vector("h", &[T, Q, Qd, P], &doc.h),
             generalized_forces: f.vector("generalized_forces", &[T, Q, Qd, U, P], &doc.generalized_forces),
+            rhs_terms: f.rhs_terms(doc),
             energy: f.energy(&doc.kinetic, &doc.potential),
             dissipation: f.scalar("dissipation", &[T, Q, Qd, P], &doc.dissipation),
             positions: f.positions(doc),
@@ -539,6 +542,35 @@ impl Functions<'_> {
         let (places, exprs) = matrix_places("", m);
         let init = "SMatrix::<f64, NQ, NQ>::zeros()".to_string();
         self.function("pub fn mass_matrix", &[T, Q, P], "SMatrix<f64, NQ, NQ>", Sink::Fill { init, places }, exprs)
+    }
+
+    /// `(M, Q − h)` for `rhs` in one body, so that M and h share their
+    /// subexpressions, with sines and cosines of angle sums expanded
+    /// ([`super::rust_trig`]).
+    fn rhs_terms(&self, doc: &Doc) -> Function {
+        let (mut places, mut exprs) = matrix_places(".0", &doc.mass_matrix);
+        for (i, (q, h)) in doc.generalized_forces.iter().zip(&doc.h).enumerate() {
+            places.push(format!(".1[{i}]"));
+            exprs.push(match (q.is_zero(), h.is_zero()) {
+                (_, true) => q.clone(),
+                (true, false) => h.negated(),
+                (false, false) => {
+                    let mut ts = match q {
+                        Expr::Add(ts) => ts.clone(),
+                        q => vec![q.clone()],
+                    };
+                    match h.negated() {
+                        Expr::Add(hs) => ts.extend(hs),
+                        h => ts.push(h),
+                    }
+                    Expr::Add(ts)
+                }
+            });
+        }
+        let exprs = exprs.iter().map(expand_angle_sums).collect();
+        let init = "(SMatrix::<f64, NQ, NQ>::zeros(), SVector::<f64, NQ>::zeros())".to_string();
+        let ret = "(SMatrix<f64, NQ, NQ>, SVector<f64, NQ>)";
+        self.function("fn rhs_terms", &[T, Q, Qd, U, P], ret, Sink::Fill { init, places }, exprs)
     }
 
     /// A function returning `SVector<f64, NQ>`.

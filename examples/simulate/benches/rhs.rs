@@ -22,7 +22,8 @@ fn main() {
 
 macro_rules! bench_rhs {
     ($name:ident, $m:ident) => {
-        #[divan::bench]
+        // Many calls per sample: a call takes about as long as the timer's resolution.
+        #[divan::bench(sample_size = 2000, sample_count = 200)]
         fn $name(b: Bencher) {
             let p = $m::Params::default();
             let z = SVector::<f64, { $m::NZ }>::from_fn(|i, _| 0.1 * (i as f64 + 1.0).sin());
