@@ -24,6 +24,8 @@ use crate::simplify::simplify;
 pub struct Linearized {
     /// The coordinate names.
     pub coordinates: Vec<String>,
+    /// The input names.
+    pub inputs: Vec<String>,
     /// q_r(t), one per coordinate.
     pub reference: Vec<Atom>,
     /// u_r(t), one per input.
@@ -111,6 +113,7 @@ pub fn derive(model: &Model, k: &Kinematics, eom: &Eom, lin: &Linearize) -> Line
     let warnings = warnings(s, &residual, &reference, t);
     Linearized {
         coordinates: s.q.clone(),
+        inputs: model.inputs.clone(),
         reference,
         reference_inputs,
         time_variant,
@@ -253,6 +256,11 @@ pub fn to_json(l: &Linearized) -> Value {
     o.insert("B".into(), l.b.as_ref().map_or(Value::Null, matrix));
     o.insert("C_meas".into(), matrix(&l.c_meas));
     o.insert("D_meas".into(), matrix(&l.d_meas));
+    if !l.reference_inputs.is_empty() {
+        let inputs: serde_json::Map<String, Value> =
+            l.inputs.iter().zip(&l.reference_inputs).map(|(u, r)| (u.clone(), crate::emit::json::expr(r))).collect();
+        o.insert("reference_inputs".into(), Value::Object(inputs));
+    }
     if !l.warnings.is_empty() {
         o.insert("warnings".into(), json!(l.warnings));
     }

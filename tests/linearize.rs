@@ -67,19 +67,59 @@ fn linear_matrices_equal_finite_differences_of_the_nonlinear_equations() {
         if m.linearize.is_none() {
             continue;
         }
-        let d = derive(m);
+        check_finite_differences(&name, &derive(m));
+    }
+}
+
+/// A pendulum whose generalized force depends on u, q and q̇ nonlinearly, about a
+/// moving reference with moving reference inputs.
+const DRIVEN: &str = r#"{
+    "name": "driven", "coordinates": ["phi"], "parameters": {"m": 1.5, "l": 0.8, "g": 9.81, "c": 0.2},
+    "inputs": ["u"],
+    "bodies": [{"name": "bob", "mass": "m", "position": ["l*sin(phi)", "0", "-l*cos(phi)"]}],
+    "gravity": ["0", "0", "-g"],
+    "generalized_forces": ["u^2*cos(phi) + c*u*phi_dot^2"],
+    "linearize": {"point": {"phi": "1/10*sin(t)"}, "inputs": {"u": "1/2 + t/4"}}
+}"#;
+
+#[test]
+fn reference_inputs_enter_every_matrix_and_every_output() {
+    let d = derive(model(DRIVEN));
+    check_finite_differences("driven", &d);
+    let lin = d.linearized.as_ref().unwrap();
+    // F = ∂Q/∂u = 2 u_r cos(φ_r) + c φ̇_r², exactly.
+    let env = reference_state(&d, 0.37);
+    let (u, phi, phid) = (0.5 + 0.37 / 4.0, 0.1 * 0.37f64.sin(), 0.1 * 0.37f64.cos());
+    assert_close(env.num(&lin.f[0][0]), 2.0 * u * phi.cos() + 0.2 * phid * phid, 1e-12, "F");
+    let json: serde_json::Value = serde_json::from_str(&eomgen::emit::json::to_string(&d)).unwrap();
+    assert_eq!(json["linearized"]["reference_inputs"], serde_json::json!({"u": "1/2 + t/4"}));
+    let doc = eomgen::emit::ir::doc(&d);
+    let tex = eomgen::emit::latex::latex(&doc, &eomgen::emit::latex::LatexOptions::default());
+    assert!(tex.contains("the reference inputs\n$\\mathbf{u}_{r} = "), "{tex}");
+    let code = eomgen::emit::rust::module(&doc, "test");
+    assert!(code.contains("pub fn reference_inputs(t: f64, _p: &Params) -> SVector<f64, NU> {"), "{code}");
+    assert!(code.contains("    out[0] = 0.5 + t / 4.0;\n"), "{code}");
+    // A model without inputs has no `reference_inputs` key.
+    let plain = derive(example("inverted_pendulum_springs"));
+    assert!(plain.model.inputs.is_empty());
+    let json: serde_json::Value = serde_json::from_str(&eomgen::emit::json::to_string(&plain)).unwrap();
+    assert!(json["linearized"].get("reference_inputs").is_none());
+}
+
+fn check_finite_differences(name: &str, d: &Derivation) {
+    {
         let lin = d.linearized.as_ref().unwrap();
         let qs = d.model.coordinates.clone();
         for t in [0.0, 0.37] {
-            let env = reference_state(&d, t);
+            let env = reference_state(d, t);
             let (mm, c, g, k, n) =
                 (num(&env, &lin.m), num(&env, &lin.c), num(&env, &lin.g), num(&env, &lin.k), num(&env, &lin.n));
             let (p, r) = (&c + &g, &k + &n);
             let h = 1e-6;
             for (j, q) in qs.iter().enumerate() {
-                let dq = fd_column(&d, &env, q, h);
-                let dqd = fd_column(&d, &env, &Model::velocity(q), h);
-                let dqdd = fd_column(&d, &env, &Model::acceleration(q), h);
+                let dq = fd_column(d, &env, q, h);
+                let dqd = fd_column(d, &env, &Model::velocity(q), h);
+                let dqdd = fd_column(d, &env, &Model::acceleration(q), h);
                 for i in 0..qs.len() {
                     assert_close(r[(i, j)], dq[i], 1e-6, &format!("{name} K+N[{i}][{j}] at t={t}"));
                     assert_close(p[(i, j)], dqd[i], 1e-6, &format!("{name} C+G[{i}][{j}] at t={t}"));
@@ -88,12 +128,12 @@ fn linear_matrices_equal_finite_differences_of_the_nonlinear_equations() {
             }
             let fm = num(&env, &lin.f);
             for (j, u) in d.model.inputs.iter().enumerate() {
-                let du = fd_column(&d, &env, u, h);
+                let du = fd_column(d, &env, u, h);
                 for i in 0..qs.len() {
                     assert_close(fm[(i, j)], -du[i], 1e-6, &format!("{name} F[{i}][{j}]"));
                 }
             }
-            let res = phi(&d, &env);
+            let res = phi(d, &env);
             for i in 0..qs.len() {
                 assert_close(env.num(&lin.residual[i]), res[i], 1e-9, &format!("{name} residual"));
             }

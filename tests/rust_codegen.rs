@@ -260,6 +260,7 @@ macro_rules! linear {
                 print("linear_n", rows(&|i, j| lin.n[(i, j)], nq, nq));
                 print("linear_f", rows(&|i, j| lin.f[(i, j)], nq, g::NF));
                 print("reference", g::reference(t, p).iter().copied().collect());
+                print("reference_inputs", g::reference_inputs(t, p).iter().copied().collect());
             }
         }
     };
@@ -517,6 +518,7 @@ fn values_match_eval() {
                 want.push(("linear_n", ev(&flat(&l.n))));
                 want.push(("linear_f", ev(&flat(&l.f))));
                 want.push(("reference", ev(&l.reference.iter().collect::<Vec<_>>())));
+                want.push(("reference_inputs", ev(&l.reference_inputs.iter().collect::<Vec<_>>())));
             }
             for (name, w) in want {
                 let g = &got[name];

@@ -82,6 +82,8 @@ pub struct BodyDoc {
 pub struct LinearDoc {
     /// q_r(t).
     pub reference: Vec<Expr>,
+    /// u_r(t), one per input.
+    pub reference_inputs: Vec<Expr>,
     /// Whether the matrices depend on t.
     pub time_variant: bool,
     /// M q̈_r + h − Q at the reference.
@@ -161,6 +163,7 @@ pub fn doc(d: &Derivation) -> Doc {
         .collect();
     let linear = d.linearized.as_ref().map(|l| LinearDoc {
         reference: v(&l.reference),
+        reference_inputs: v(&l.reference_inputs),
         time_variant: l.time_variant,
         residual: v(&l.residual),
         m: m(&l.m),

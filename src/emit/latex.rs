@@ -98,6 +98,8 @@ struct Page {
 #[derive(Serialize)]
 struct Linear {
     reference: String,
+    /// u_r, where some reference input is not zero.
+    reference_inputs: Option<String>,
     time_variant: bool,
     equation: String,
     matrices: String,
@@ -457,6 +459,11 @@ impl<'a> Printer<'a> {
         let u = if has_inputs { "\\Delta\\mathbf{u}" } else { "\\Delta\\mathbf{Q}" };
         Linear {
             reference: self.row_vector_of(&l.reference),
+            reference_inputs: l
+                .reference_inputs
+                .iter()
+                .any(|u| !u.is_zero())
+                .then(|| self.row_vector_of(&l.reference_inputs)),
             time_variant: l.time_variant,
             equation,
             matrices: self.define(&defs),
@@ -1091,6 +1098,7 @@ mod tests {
             generalized_forces: vec![Expr::int(0)],
             linear: Some(LinearDoc {
                 reference: vec![Expr::int(0)],
+                reference_inputs: vec![],
                 time_variant: false,
                 residual: vec![Expr::int(0)],
                 m: vec![vec![mass]],

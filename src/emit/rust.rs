@@ -144,6 +144,7 @@ struct LinearCtx {
     nf: String,
     warnings: Vec<String>,
     reference: Function,
+    reference_inputs: Function,
     coefficients: Function,
 }
 
@@ -215,6 +216,7 @@ impl Context {
                     .flat_map(|w| std::iter::once(String::new()).chain(doc_lines(&format!("Warning: {w}"))))
                     .collect(),
                 reference: f.vector("reference", &[T, P], &l.reference),
+                reference_inputs: f.vector_of("NU", "reference_inputs", &[T, P], &l.reference_inputs),
                 coefficients: f.coefficients(l),
             }),
         }
@@ -575,9 +577,15 @@ impl Functions<'_> {
 
     /// A function returning `SVector<f64, NQ>`.
     fn vector(&self, name: &str, args: &[Arg], v: &[Expr]) -> Function {
+        self.vector_of("NQ", name, args, v)
+    }
+
+    /// A function returning `SVector<f64, {len}>`.
+    fn vector_of(&self, len: &str, name: &str, args: &[Arg], v: &[Expr]) -> Function {
         let places = (0..v.len()).map(|i| format!("[{i}]")).collect();
-        let init = "SVector::<f64, NQ>::zeros()".to_string();
-        self.function(&format!("pub fn {name}"), args, "SVector<f64, NQ>", Sink::Fill { init, places }, v.to_vec())
+        let init = format!("SVector::<f64, {len}>::zeros()");
+        let ret = format!("SVector<f64, {len}>");
+        self.function(&format!("pub fn {name}"), args, &ret, Sink::Fill { init, places }, v.to_vec())
     }
 
     /// A function returning one `f64`.
