@@ -1,0 +1,87 @@
+//! Unit tests of the Rust emitter.
+
+use super::*;
+
+fn s(name: &str) -> Expr {
+    Expr::sym(name)
+}
+fn add(xs: Vec<Expr>) -> Expr {
+    Expr::Add(xs)
+}
+fn mul(xs: Vec<Expr>) -> Expr {
+    Expr::Mul(xs)
+}
+fn pow(b: Expr, k: i128) -> Expr {
+    Expr::Pow(Box::new(b), Box::new(Expr::int(k)))
+}
+fn sin(x: Expr) -> Expr {
+    Expr::Fun("sin".into(), vec![x])
+}
+fn ab() -> Expr {
+    add(vec![s("a"), s("b")])
+}
+
+/// The temporaries and roots of `cse(roots)`, printed.
+fn show(roots: &[Expr]) -> String {
+    let r = cse(roots, &|k| format!("x{k}"));
+    let id = |n: &str| n.to_string();
+    let defs = r.defs.iter().enumerate().map(|(k, d)| format!("x{k} = {}; ", rust(d, &id)));
+    let roots: Vec<String> = r.roots.iter().map(|e| rust(e, &id)).collect();
+    format!("{}{}", defs.collect::<String>(), roots.join(", "))
+}
+
+macro_rules! check_cse {
+    ($roots:expr, $want:expr) => {
+        assert_eq!(show(&$roots), $want)
+    };
+}
+
+#[test]
+fn cse_cases() {
+    check_cse!([ab()], "a + b");
+    check_cse!([ab(), ab()], "x0 = a + b; x0, x0");
+    check_cse!([mul(vec![ab(), s("c")]), sin(ab())], "x0 = a + b; x0 * c, x0.sin()");
+    check_cse!([mul(vec![s("a"), s("a")]), s("a")], "a * a, a");
+    check_cse!([mul(vec![Expr::int(-1), s("a")]), mul(vec![Expr::int(-1), s("a")])], "-a, -a");
+    check_cse!([pow(ab(), 2), pow(ab(), 2)], "x0 = (a + b).powi(2); x0, x0");
+    check_cse!([sin(ab()), sin(ab()), ab()], "x0 = a + b; x1 = x0.sin(); x1, x1, x0");
+    check_cse!(
+        [sin(s("b")), mul(vec![sin(s("a")), sin(s("b"))]), sin(s("a"))],
+        "x0 = b.sin(); x1 = a.sin(); x0, x1 * x0, x1"
+    );
+}
+
+#[test]
+fn identifier_collisions() {
+    assert_eq!(identifiers(&["t", "M", "m", "q", "p", "x"]), ["t", "m_2", "m", "q_2", "p_2", "x"]);
+    assert_eq!(identifiers(&["tau", "t", "L0", "l0"]), ["tau", "t_2", "l0_2", "l0"]);
+    assert_eq!(identifiers(&["time", "type", "phi_dot"]), ["time", "type_", "phi_dot"]);
+}
+
+#[test]
+fn temporary_prefix() {
+    assert_eq!(temp_prefix(&["x".into(), "phi1".into()]), "x");
+    assert_eq!(temp_prefix(&["x1".into()]), "w");
+    assert_eq!(temp_prefix(&["x1".into(), "w0".into(), "s2".into(), "tmp3".into()]), "tmp_");
+}
+
+#[test]
+fn layout() {
+    let items: Vec<String> = (0..3).map(|i| format!("\"q{i}\"")).collect();
+    assert_eq!(array("const A: [&str; 3] = ", &items, ";", 0), "const A: [&str; 3] = [\"q0\", \"q1\", \"q2\"];");
+    assert_eq!(struct_literal("Self", &[("m".into(), "1.0".into())], 8), "Self { m: 1.0 }");
+    assert_eq!(signature("fn f", &["x: f64".into()], "f64"), "fn f(x: f64) -> f64 {");
+    assert_eq!(float(std::f64::consts::PI), "std::f64::consts::PI");
+    assert_eq!(float(9.81), "9.81");
+    assert!(approximates_constant("3.1416") && !approximates_constant("9.81"));
+}
+
+#[test]
+fn long_sums_are_split_in_order() {
+    let terms: Vec<Expr> = (0..40).map(|i| mul(vec![s(&format!("a{i}")), s("b")])).collect();
+    let mut lower = Lowering::new("x", 0);
+    let e = lower.lower(add(terms), 80);
+    assert!(lower.width(&e) <= 80);
+    assert!(lower.defs.iter().all(|(_, d)| lower.width(d) <= lower.let_budget));
+    assert!(matches!(&e, Expr::Add(xs) if matches!(&xs[0], Expr::Sym(n) if n.starts_with(TEMP_MARK))));
+}
