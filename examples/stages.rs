@@ -35,6 +35,7 @@ fn main() {
         linearized: Some(l),
         numeric: Some(num),
         warnings: w,
+        equilibrium: None,
     };
     let json = emit::json::to_string(&d);
     lap("emit JSON");

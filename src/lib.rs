@@ -25,6 +25,7 @@ pub mod cas;
 pub mod diagnostics;
 pub mod emit;
 pub mod energy;
+pub mod equilibrium;
 pub mod eval;
 pub mod expr;
 pub mod generators;
@@ -79,6 +80,8 @@ pub struct Derivation {
     pub numeric: Option<Numeric>,
     /// Degenerate mechanics found (singular M, unused coordinates).
     pub warnings: Vec<String>,
+    /// A static equilibrium, when one was searched for ([`equilibrium::find`]).
+    pub equilibrium: Option<equilibrium::Equilibrium>,
 }
 
 /// For build scripts: derives a model file and writes its Rust module to
@@ -182,5 +185,5 @@ pub fn derive(model: Model, options: &Options, progress: &mut dyn FnMut(&str)) -
         state_space::derive(&model, l, options.dt)
     });
     let warnings = diagnostics::check(&model, &energies, &eom, linearized.as_ref());
-    Ok(Derivation { model, kinematics, energies, eom, linearized, numeric, warnings })
+    Ok(Derivation { model, kinematics, energies, eom, linearized, numeric, warnings, equilibrium: None })
 }

@@ -206,3 +206,27 @@ fn derive_emits_rust_and_latex() {
     let doc = std::fs::read_to_string(&tex).unwrap();
     assert!(doc.contains("\\documentclass") && doc.contains(fragment.lines().nth(5).unwrap()));
 }
+
+#[test]
+fn derive_finds_a_static_equilibrium_or_fails_without_output() {
+    let dir = temp_dir("equilibrium");
+    let out = dir.join("out.json");
+    let doc = derive_json("inverted_pendulum_springs", &out, &["--equilibrium", r#"{"phi": 0.05}"#]);
+    let e = &doc["equilibrium"];
+    assert_eq!(e["point"]["phi"], serde_json::json!(0.0), "{e}");
+    assert_eq!(e["stable"], serde_json::json!(true));
+    let bad = dir.join("bad.json");
+    let o = eomgen(&["derive", &example("inverted_pendulum_springs"), "-o"]);
+    assert_eq!(o.status.code(), Some(2));
+    let o = eomgen(&[
+        "derive",
+        &example("inverted_pendulum_springs"),
+        "-o",
+        bad.to_str().unwrap(),
+        "--equilibrium",
+        r#"{"x": 1}"#,
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("error: --equilibrium: `x` is not a coordinate"), "{}", stderr(&o));
+    assert!(!bad.exists());
+}

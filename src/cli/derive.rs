@@ -48,6 +48,11 @@ pub struct Args {
     /// Linearization reference overriding the model's, as a JSON object, e.g. '{"phi": "0"}'.
     #[arg(long, value_name = "JSON")]
     point: Option<String>,
+    /// Also search a static equilibrium (h = Q at rest) by Newton's method from this
+    /// start guess, a JSON object, e.g. '{"phi": 2.5}'; adds the `equilibrium` section
+    /// (point, residual, poles, stability) to the JSON output.
+    #[arg(long, value_name = "JSON")]
+    equilibrium: Option<String>,
     /// With `--emit latex`: a complete document rather than a fragment.
     #[arg(long)]
     standalone: bool,
@@ -80,10 +85,21 @@ pub fn run(args: &Args) -> ExitCode {
     let start = Instant::now();
     let name = m.name.clone();
     let progress = &mut |stage: &str| eprintln!("[{:>6.2} s] {name}: {stage}", start.elapsed().as_secs_f64());
-    let d = match eomgen::derive(m, &options, progress) {
+    let guess = match args.equilibrium.as_deref().map(|g| eomgen::equilibrium::parse_guess(&m, g)).transpose() {
+        Ok(g) => g,
+        Err(e) => return super::fail(&format!("--equilibrium: {e}")),
+    };
+    let mut d = match eomgen::derive(m, &options, progress) {
         Ok(d) => d,
         Err(e) => return super::fail(&e),
     };
+    if let Some(g) = guess {
+        progress("static equilibrium");
+        match eomgen::equilibrium::find(&d.model, &d.kinematics, &d.eom, &g) {
+            Ok(e) => d.equilibrium = Some(e),
+            Err(e) => return super::fail(&format!("--equilibrium: {e}")),
+        }
+    }
     for w in d
         .warnings
         .iter()

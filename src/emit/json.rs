@@ -71,6 +71,9 @@ pub fn document(d: &Derivation) -> Value {
     if let Some(n) = &d.numeric {
         root.insert("numeric".into(), crate::state_space::to_json(n));
     }
+    if let Some(e) = &d.equilibrium {
+        root.insert("equilibrium".into(), crate::equilibrium::to_json(m, e));
+    }
     if !d.warnings.is_empty() {
         root.insert("warnings".into(), json!(d.warnings));
     }
