@@ -212,3 +212,34 @@ fn negate(t: &Expr) -> Expr {
         other => Expr::Mul(vec![Expr::int(-1), other.clone()]),
     }
 }
+
+/// Short constructors for the printers' unit tests.
+#[cfg(test)]
+pub(crate) mod build {
+    use super::Expr;
+
+    pub fn s(name: &str) -> Expr {
+        Expr::sym(name)
+    }
+    pub fn n(k: i128) -> Expr {
+        Expr::int(k)
+    }
+    pub fn r(p: i128, q: i128) -> Expr {
+        Expr::Num(p, q)
+    }
+    pub fn add(v: Vec<Expr>) -> Expr {
+        Expr::Add(v)
+    }
+    pub fn mul(v: Vec<Expr>) -> Expr {
+        Expr::Mul(v)
+    }
+    pub fn pow(b: Expr, x: Expr) -> Expr {
+        Expr::Pow(Box::new(b), Box::new(x))
+    }
+    pub fn fun(f: &str, a: Expr) -> Expr {
+        Expr::Fun(f.to_string(), vec![a])
+    }
+    pub fn neg(e: Expr) -> Expr {
+        mul(vec![n(-1), e])
+    }
+}

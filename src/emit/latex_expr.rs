@@ -362,30 +362,7 @@ impl Printer<'_> {
 mod tests {
     use super::*;
 
-    fn s(name: &str) -> Expr {
-        Expr::sym(name)
-    }
-    fn n(k: i128) -> Expr {
-        Expr::int(k)
-    }
-    fn r(p: i128, q: i128) -> Expr {
-        Expr::Num(p, q)
-    }
-    fn add(v: Vec<Expr>) -> Expr {
-        Expr::Add(v)
-    }
-    fn mul(v: Vec<Expr>) -> Expr {
-        Expr::Mul(v)
-    }
-    fn pow(b: Expr, x: Expr) -> Expr {
-        Expr::Pow(Box::new(b), Box::new(x))
-    }
-    fn fun(f: &str, a: Expr) -> Expr {
-        Expr::Fun(f.to_string(), vec![a])
-    }
-    fn neg(e: Expr) -> Expr {
-        mul(vec![n(-1), e])
-    }
+    use crate::expr::build::*;
 
     macro_rules! check {
         ($e:expr, $want:expr) => {

@@ -299,30 +299,7 @@ mod tests {
     use std::collections::BTreeSet;
     use std::process::Command;
 
-    fn s(name: &str) -> Expr {
-        Expr::sym(name)
-    }
-    fn n(k: i128) -> Expr {
-        Expr::int(k)
-    }
-    fn r(p: i128, q: i128) -> Expr {
-        Expr::Num(p, q)
-    }
-    fn add(v: Vec<Expr>) -> Expr {
-        Expr::Add(v)
-    }
-    fn mul(v: Vec<Expr>) -> Expr {
-        Expr::Mul(v)
-    }
-    fn pow(b: Expr, x: Expr) -> Expr {
-        Expr::Pow(Box::new(b), Box::new(x))
-    }
-    fn fun(f: &str, a: Expr) -> Expr {
-        Expr::Fun(f.to_string(), vec![a])
-    }
-    fn neg(e: Expr) -> Expr {
-        mul(vec![n(-1), e])
-    }
+    use crate::expr::build::*;
     fn a_b() -> Expr {
         add(vec![s("a"), s("b")])
     }
