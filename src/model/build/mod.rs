@@ -1,0 +1,226 @@
+//! From the JSON tree to a validated [`Model`]: every field of MODEL_FORMAT.md, every
+//! problem collected with its path.
+
+mod bodies;
+mod frames;
+mod sections;
+
+use super::inertia;
+use super::json::Json;
+use super::problem::{nearest, Problem};
+use super::read::{field_path, index_path, is_identifier, list, Fields, Reader};
+use super::symbols::{Kind, Scope, SymbolTable};
+use super::*;
+
+const FIELDS: [&str; 19] = [
+    "format",
+    "name",
+    "description",
+    "time",
+    "coordinates",
+    "parameters",
+    "inputs",
+    "definitions",
+    "frames",
+    "bodies",
+    "gravity",
+    "potential",
+    "dissipation",
+    "forces",
+    "moments",
+    "generalized_forces",
+    "linearize",
+    "outputs",
+    "latex",
+];
+
+struct Builder {
+    r: Reader,
+    table: SymbolTable,
+    time: String,
+}
+
+/// Validates a parsed model; all problems or the model.
+pub fn build(j: &Json) -> Result<Model, Vec<Problem>> {
+    let mut b = Builder { r: Reader::default(), table: SymbolTable::default(), time: "t".into() };
+    let model = b.root(j);
+    match model {
+        Some(m) if b.r.problems.is_empty() => Ok(m),
+        _ => Err(b.r.problems),
+    }
+}
+
+impl Builder {
+    pub(super) fn root(&mut self, j: &Json) -> Option<Model> {
+        let f = self.r.object(j, "", &FIELDS, &["name", "coordinates", "bodies"])?;
+        self.format(&f);
+        let name = self.model_name(&f);
+        let description = f.get("description").and_then(|d| self.r.string(d, "description")).unwrap_or("").to_string();
+        self.declare_time(&f);
+        let coordinates = self.coordinates(&f);
+        let parameters = self.parameters(&f);
+        let inputs = self.names(&f, "inputs", Kind::Input);
+        self.definitions(&f);
+        let frames = self.frames(&f);
+        let frame_names: Vec<&str> = frames.iter().map(|fr| fr.name.as_str()).collect();
+        let bodies = self.bodies(&f, &frame_names);
+        let gravity = f.get("gravity").and_then(|g| self.vec3(g, "gravity", Scope::Constant));
+        let potential = self.expr_list(&f, "potential", Scope::Geometry);
+        let dissipation = self.expr_list(&f, "dissipation", Scope::Dissipation);
+        let forces = self.forces(&f, &bodies);
+        let moments = self.moments(&f, &bodies);
+        let generalized_forces = self.generalized_forces(&f, coordinates.len());
+        let linearize = self.linearize(&f, &coordinates, &inputs);
+        let outputs = self.outputs(&f);
+        let latex = self.latex(&f);
+        Some(Model {
+            name: name?,
+            description,
+            time: self.time.clone(),
+            coordinates,
+            parameters,
+            inputs,
+            frames,
+            bodies,
+            gravity,
+            potential,
+            dissipation,
+            forces,
+            moments,
+            generalized_forces,
+            linearize,
+            outputs,
+            latex,
+        })
+    }
+
+    pub(super) fn ex(&mut self, j: &Json, path: &str, scope: Scope) -> Option<Expr> {
+        let e = self.r.expr(j, path)?;
+        match self.table.check(&e, path, scope) {
+            Ok(e) => Some(e),
+            Err(ps) => {
+                self.r.problems.extend(ps);
+                None
+            }
+        }
+    }
+
+    pub(super) fn vec3(&mut self, j: &Json, path: &str, scope: Scope) -> Option<Vec3> {
+        let items = self.r.array(j, path, Some(3))?;
+        let v: Vec<Expr> =
+            items.iter().enumerate().filter_map(|(i, x)| self.ex(x, &index_path(path, i), scope)).collect();
+        v.try_into().ok()
+    }
+
+    pub(super) fn format(&mut self, f: &Fields) {
+        if let Some(v) = f.get("format").and_then(|v| self.r.string(v, "format")) {
+            if v != "eomgen/1" {
+                self.r.push(
+                    Problem::new("format", format!("unsupported format `{v}`")).hint("this eomgen reads `eomgen/1`"),
+                );
+            }
+        }
+    }
+
+    pub(super) fn model_name(&mut self, f: &Fields) -> Option<String> {
+        let n = self.r.string(f.get("name")?, "name")?;
+        if !is_identifier(n) {
+            self.r.push(
+                Problem::new("name", format!("`{n}` is not an identifier"))
+                    .hint("use letters, digits and `_`, not starting with a digit, e.g. `double_pendulum`"),
+            );
+        }
+        Some(n.to_string())
+    }
+
+    pub(super) fn declare_time(&mut self, f: &Fields) {
+        if let Some(t) = f.get("time").and_then(|t| self.r.string(t, "time")) {
+            self.time = t.to_string();
+        }
+        let time = self.time.clone();
+        if let Err(p) = self.table.declare(&time, Kind::Time, "time", &time) {
+            self.r.push(p);
+        }
+    }
+
+    pub(super) fn declare(&mut self, name: &str, kind: Kind, path: &str) {
+        let time = self.time.clone();
+        if let Err(p) = self.table.declare(name, kind, path, &time) {
+            self.r.push(p);
+        }
+    }
+
+    pub(super) fn names(&mut self, f: &Fields, field: &str, kind: Kind) -> Vec<String> {
+        let Some(items) = f.get(field).and_then(|j| self.r.array(j, field, None)) else { return vec![] };
+        let mut out = Vec::new();
+        for (i, item) in items.iter().enumerate() {
+            let path = index_path(field, i);
+            if let Some(n) = self.r.string(item, &path) {
+                self.declare(n, kind, &path);
+                out.push(n.to_string());
+            }
+        }
+        out
+    }
+
+    pub(super) fn coordinates(&mut self, f: &Fields) -> Vec<String> {
+        let qs = self.names(f, "coordinates", Kind::Coordinate);
+        if matches!(f.get("coordinates"), Some(Json::Array(a)) if a.is_empty()) {
+            self.r.push(Problem::new("coordinates", "a model needs at least one coordinate"));
+        }
+        qs
+    }
+
+    pub(super) fn parameters(&mut self, f: &Fields) -> Vec<(String, f64)> {
+        let Some(members) = f.get("parameters").and_then(|j| self.r.table(j, "parameters")) else { return vec![] };
+        let mut out = Vec::new();
+        for (name, v) in members {
+            let path = field_path("parameters", name);
+            self.declare(name, Kind::Parameter, &path);
+            if let Some(x) = self.r.number(v, &path) {
+                out.push((name.clone(), x));
+            }
+        }
+        out
+    }
+
+    pub(super) fn definitions(&mut self, f: &Fields) {
+        let Some(members) = f.get("definitions").and_then(|j| self.r.table(j, "definitions")) else { return };
+        for (name, v) in members {
+            let path = field_path("definitions", name);
+            let Some(e) = self.r.expr(v, &path) else { continue };
+            let time = self.time.clone();
+            if let Err(ps) = self.table.define(name, &e, &path, &time) {
+                self.r.problems.extend(ps);
+            }
+        }
+    }
+
+    pub(super) fn expr_list(&mut self, f: &Fields, field: &str, scope: Scope) -> Vec<Expr> {
+        let Some(j) = f.get(field) else { return vec![] };
+        let raw = self.r.expr_list(j, field);
+        raw.into_iter()
+            .filter_map(|(path, e)| match self.table.check(&e, &path, scope) {
+                Ok(e) => Some(e),
+                Err(ps) => {
+                    self.r.problems.extend(ps);
+                    None
+                }
+            })
+            .collect()
+    }
+
+    pub(super) fn unknown_name(&mut self, path: &str, what: &str, name: &str, known: &[&str]) {
+        let p = Problem::new(path, format!("unknown {what} `{name}`"));
+        let p = match nearest(name, known.iter().copied()) {
+            Some(n) => p.hint(format!("did you mean `{n}`?")),
+            None if known.is_empty() => p.hint(format!("the model declares no {what}")),
+            None => p.hint(format!(
+                "the {} are {}",
+                if what == "body" { "bodies".into() } else { format!("{what}s") },
+                list(known)
+            )),
+        };
+        self.r.push(p);
+    }
+}
