@@ -230,3 +230,23 @@ fn derive_finds_a_static_equilibrium_or_fails_without_output() {
     assert!(stderr(&o).contains("error: --equilibrium: `x` is not a coordinate"), "{}", stderr(&o));
     assert!(!bad.exists());
 }
+
+#[test]
+fn an_undefined_expression_is_reported_once_by_eomgen_not_by_symbolica() {
+    let dir = temp_dir("undefined");
+    let model = dir.join("m.json");
+    std::fs::write(
+        &model,
+        r#"{"name": "u", "coordinates": ["x"], "parameters": {"m": 1},
+            "bodies": [{"name": "p", "mass": "m", "position": ["x", "0", "0"]}],
+            "potential": ["1/(x - x)"]}"#,
+    )
+    .unwrap();
+    let o = eomgen(&["derive", model.to_str().unwrap(), "-o", dir.join("out.json").to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1));
+    let err = stderr(&o);
+    assert!(err.contains("potential[0]") && err.contains("is undefined"), "{err}");
+    // Symbolica's default log subscriber would write a WARN line to standard output.
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(!out.contains("WARN") && !err.contains("WARN"), "{out}{err}");
+}

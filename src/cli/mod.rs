@@ -27,6 +27,10 @@ enum Command {
 
 /// Parses the command line and runs the subcommand.
 pub fn run() -> ExitCode {
+    // Symbolica's own log lines (e.g. "Created infinity" for a division by zero in a
+    // model, on standard output) would repeat, less clearly, what eomgen reports with
+    // the JSON path.
+    symbolica::GLOBAL_SETTINGS.initialize_tracing.store(false, std::sync::atomic::Ordering::Relaxed);
     if let Err(e) = license() {
         return fail(&e);
     }
