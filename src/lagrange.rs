@@ -30,9 +30,10 @@ pub struct Eom {
     pub q: Vec<Atom>,
 }
 
-/// T as a quadratic form in q̇: T = ½ q̇ᵀ M q̇ + bᵀ q̇ + T₀ (notes 3.130).
+/// T as a quadratic form in q̇: T = ½ q̇ᵀ M q̇ + bᵀ q̇ + T₀.
 ///
-/// Per body, with J_S = ∂r_S/∂q, the rotation Jacobian J_R = ∂(Kω)/∂q̇ and the
+/// Each body's T is ½ m v_Sᵀ v_S + ½ Kωᵀ J_S Kω (notes 3.129) with v_S = J_S q̇ + ∂r_S/∂t;
+/// so per body, with J_S = ∂r_S/∂q, the rotation Jacobian J_R = ∂(Kω)/∂q̇ and the
 /// explicit-time parts ∂r_S/∂t and Kω_t = Kω − J_R q̇:
 /// M = Σ m J_Sᵀ J_S + J_Rᵀ J_S J_R, b = Σ m J_Sᵀ ∂r_S/∂t + J_Rᵀ J_S Kω_t,
 /// T₀ = Σ ½ m |∂r_S/∂t|² + ½ Kω_tᵀ J_S Kω_t. These are the q̇-derivatives of the
