@@ -130,7 +130,7 @@ fn show(m: &Model, q: &DVector<f64>) -> String {
 ///
 /// A message naming the state if Φ is not finite there, if ∂Φ/∂q is singular (the
 /// equilibrium is not isolated, or the guess sits where the stiffness vanishes), or
-/// if no equilibrium is reached in [`MAX_STEPS`] steps.
+/// if no equilibrium is reached in 100 Newton steps.
 pub fn find(m: &Model, k: &Kinematics, eom: &Eom, guess: &[f64]) -> Result<Equilibrium, String> {
     let sys = System::new(m, k, eom);
     let mut q = DVector::from_column_slice(guess);

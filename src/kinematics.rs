@@ -157,7 +157,7 @@ pub fn derive(m: &Model) -> Kinematics {
     derive_with_progress(m, &mut |_| {})
 }
 
-/// [`derive`], telling `progress` about each frame and body as it starts.
+/// [`derive()`], telling `progress` about each frame and body as it starts.
 pub fn derive_with_progress(m: &Model, progress: &mut dyn FnMut(&str)) -> Kinematics {
     let s = Symbols::of(m);
     let mut frames: Vec<Rotation> = Vec::new();
