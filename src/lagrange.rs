@@ -61,20 +61,20 @@ pub fn quadratic_form(m: &Model, k: &Kinematics) -> QuadraticForm {
         // Translation: weight m, Jacobian J_S, explicit-time velocity ∂r_S/∂t.
         let jt = &bk.point.jacobian;
         let vt = &bk.point.jacobian_t;
-        let mut parts: Vec<(Matrix, V3, [[Atom; 3]; 3])> = vec![(jt.clone(), vt.clone(), scaled_identity(&mass))];
+        let mut parts: Vec<(&Matrix, V3, [[Atom; 3]; 3])> = vec![(jt, vt.clone(), scaled_identity(&mass))];
+        // Rotation: weight J_S, Jacobian J_R, explicit-time angular velocity Kω_t.
         if let (Some(js), Some(rot)) = (energy::inertia(m, i), &bk.rotation) {
-            let jr = &rot.jacobian_body;
             let wt: V3 = rot.omega_body.clone().map(|w| simplify(&cas::subs(&w, &zero_qd)));
-            parts.push((jr.clone(), wt, js));
+            parts.push((&rot.jacobian_body, wt, js));
         }
         for (jac, vt, weight) in &parts {
             let cols: Vec<usize> = (0..f).filter(|&c| (0..3).any(|x| !jac[x][c].is_zero())).collect();
-            // Weighted columns W J_c.
+            // The weighted columns W J_c of the columns that are not zero.
             let wj: Vec<V3> =
-                (0..f).map(|c| energy::apply(weight, &std::array::from_fn(|x| jac[x][c].clone()))).collect();
+                cols.iter().map(|&c| energy::apply(weight, &std::array::from_fn(|x| jac[x][c].clone()))).collect();
             for (ai, &a) in cols.iter().enumerate() {
-                for &c in &cols[ai..] {
-                    mm[a][c].push(column_dot_v(jac, a, &wj[c]));
+                for (ci, &c) in cols.iter().enumerate().skip(ai) {
+                    mm[a][c].push(column_dot_v(jac, a, &wj[ci]));
                 }
             }
             if vt.iter().any(|x| !x.is_zero()) {
