@@ -42,7 +42,7 @@ fn linearize(b: Bencher, n: usize) {
 }
 
 fn derivation(n: usize) -> eomgen::Derivation {
-    eomgen::derive(pendulum(n), &eomgen::Options::default(), &mut |_| {}).unwrap()
+    eomgen::derive(pendulum(n), &eomgen::Options::default()).unwrap()
 }
 
 #[divan::bench(args = N, sample_count = 3, sample_size = 1)]
@@ -67,7 +67,7 @@ fn emit_latex(b: Bencher, n: usize) {
 fn whole_pipeline_to_rust(b: Bencher, n: usize) {
     let text = eomgen::generators::planar_pendulum(n);
     b.bench(|| {
-        let d = eomgen::derive(model::from_str(&text).unwrap(), &eomgen::Options::default(), &mut |_| {}).unwrap();
+        let d = eomgen::derive(model::from_str(&text).unwrap(), &eomgen::Options::default()).unwrap();
         emit::rust::module(&emit::ir::doc(&d), "bench")
     });
 }

@@ -37,7 +37,7 @@ fn chain(n: usize, all: bool) -> eomgen::Derivation {
         model["outputs"] = serde_json::json!({ format!("x{n}"): format!("x{n}") });
     }
     let m = eomgen::model::from_str(&model.to_string()).unwrap();
-    eomgen::derive(m, &eomgen::Options::default(), &mut |_| {}).unwrap()
+    eomgen::derive(m, &eomgen::Options::default()).unwrap()
 }
 
 fn frf_bench(b: Bencher, all: bool) {
@@ -60,7 +60,7 @@ fn frf_chain_20_all_coordinates(b: Bencher) {
 #[divan::bench(sample_count = 5, sample_size = 1)]
 fn simulate_pendulum_10_for_10_s(b: Bencher) {
     let m = eomgen::model::from_str(&eomgen::generators::planar_pendulum(10)).unwrap();
-    let d = eomgen::derive(m, &eomgen::Options::default(), &mut |_| {}).unwrap();
+    let d = eomgen::derive(m, &eomgen::Options::default()).unwrap();
     let o = simulate::Options {
         t_end: 10.0,
         dt_out: 0.01,

@@ -7,7 +7,7 @@ fn main() {
     files.sort();
     for f in files {
         let m = eomgen::model::load(&f).unwrap();
-        let d = eomgen::derive(m, &eomgen::Options::default(), &mut |_| {}).unwrap();
+        let d = eomgen::derive(m, &eomgen::Options::default()).unwrap();
         let doc = eomgen::emit::ir::doc(&d);
         let path = out.join(f.file_name().unwrap());
         std::fs::write(&path, serde_json::to_string_pretty(&doc).unwrap()).unwrap();

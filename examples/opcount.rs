@@ -45,7 +45,7 @@ fn symbols<'a>(e: &'a Expr, out: &mut Vec<&'a str>) {
 
 fn arm(n: usize) {
     let m = eomgen::model::from_str(&eomgen::generators::arm(n)).unwrap();
-    let d = eomgen::derive(m, &eomgen::Options::default(), &mut |_| {}).unwrap();
+    let d = eomgen::derive(m, &eomgen::Options::default()).unwrap();
     let doc = eomgen::emit::ir::doc(&d);
     for (label, fast) in [("as derived", false), ("with angle sums expanded (as in rhs)", true)] {
         let mut roots: Vec<Expr> = doc.mass_matrix.iter().flatten().chain(doc.h.iter()).cloned().collect();
@@ -90,7 +90,7 @@ fn main() {
     }
     for n in std::env::args().skip(1).filter_map(|a| a.parse::<usize>().ok()) {
         let m = eomgen::model::from_str(&eomgen::generators::planar_pendulum(n)).unwrap();
-        let d = eomgen::derive(m, &eomgen::Options::default(), &mut |_| {}).unwrap();
+        let d = eomgen::derive(m, &eomgen::Options::default()).unwrap();
         let doc = eomgen::emit::ir::doc(&d);
         let roots: Vec<Expr> = doc.mass_matrix.iter().flatten().chain(doc.h.iter()).cloned().collect();
         let raw: usize = roots.iter().map(ops).sum();

@@ -380,30 +380,3 @@ impl<'a> Reduction<'a> {
             .collect()
     }
 }
-
-/// The output section `constraints` (MODEL_FORMAT "Constraints").
-pub fn to_json(r: &Reduced, s: &Symbols) -> serde_json::Value {
-    use crate::emit::json::{matrix, vector};
-    let accelerations: Vec<String> = r.independent_index.iter().map(|&i| s.qdd[i].clone()).collect();
-    let nh = r.holonomic.len();
-    serde_json::json!({
-        "holonomic": vector(&r.holonomic),
-        "nonholonomic": vector(&r.nonholonomic),
-        "dependent": r.dependent,
-        "independent_velocities": r.independent_velocities,
-        "jacobian": matrix(&r.jacobian),
-        "velocity_transform": matrix(&r.t),
-        "velocity_transform_t": vector(&r.tau),
-        "acceleration_bias": vector(&r.bias),
-        "reduced": {
-            "mass_matrix": matrix(&r.mass_matrix),
-            "h": vector(&r.h),
-            "generalized_forces": vector(&r.q),
-        },
-        "constraint_forces": {
-            "accelerations": accelerations,
-            "lambda": vector(&r.forces[..nh]),
-            "mu": vector(&r.forces[nh..]),
-        },
-    })
-}

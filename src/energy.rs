@@ -9,7 +9,8 @@
 use symbolica::atom::Atom;
 
 use crate::cas;
-use crate::kinematics::{self, dot, Kinematics, Rotation, V3};
+use crate::kinematics::{self, Kinematics, Rotation, V3};
+use crate::linalg::{cross, dot, steiner};
 use crate::model::{Application, Model, ReferencePoint};
 use crate::simplify::simplify;
 
@@ -88,19 +89,8 @@ fn kinetic_about_reference(
     let w = &r.omega_body;
     let ja = steiner(js, mass, &r_as);
     dot(&kv_a, &kv_a) * mass / Atom::num(2)
-        + mass * dot(&kv_a, &crate::lagrange::cross(w, &r_as))
+        + mass * dot(&kv_a, &cross(w, &r_as))
         + dot(w, &apply(&ja, w)) / Atom::num(2)
-}
-
-/// J_A = J_S + m (r_ASᵀ r_AS E − r_AS r_ASᵀ) (3.78).
-pub fn steiner(js: &[[Atom; 3]; 3], mass: &Atom, r: &V3) -> [[Atom; 3]; 3] {
-    let rr = dot(r, r);
-    std::array::from_fn(|i| {
-        std::array::from_fn(|j| {
-            let delta = if i == j { rr.clone() } else { Atom::new() };
-            simplify(&(&js[i][j] + mass * (delta - &r[i] * &r[j])))
-        })
-    })
 }
 
 /// Problems with `reference_point`s: r_S must equal r_A + A_IK K r_AS.

@@ -8,10 +8,9 @@
 //! K = ∂Φ/∂q) gives the poles and a stability verdict.
 
 use nalgebra::{DMatrix, DVector};
-use serde_json::{json, Map, Value};
+use serde_json::Value;
 
 use crate::cas;
-use crate::emit::json::number;
 use crate::eval::Env;
 use crate::expr::Expr;
 use crate::kinematics::Kinematics;
@@ -201,19 +200,4 @@ fn finish(m: &Model, sys: &System, q: DVector<f64>, residual: f64, steps: usize,
         stable: (!poles.is_empty()).then(|| numeric::is_stable(&poles)),
         poles,
     }
-}
-
-/// The `equilibrium` section.
-pub fn to_json(m: &Model, e: &Equilibrium) -> Value {
-    let named = |xs: &[f64]| -> Map<String, Value> {
-        m.coordinates.iter().cloned().zip(xs.iter().map(|x| number(*x))).collect()
-    };
-    json!({
-        "guess": named(&e.guess),
-        "point": named(&e.point),
-        "residual": number(e.residual),
-        "steps": e.steps,
-        "poles": e.poles.iter().map(|p| json!([number(p.re), number(p.im)])).collect::<Vec<_>>(),
-        "stable": e.stable,
-    })
 }

@@ -13,9 +13,7 @@
 //! −∂(h − Q)/∂x₀ − iΩ ∂(h − Q)/∂ẋ₀ (notes 4.119, 4.123, 5.13).
 
 use nalgebra::{Complex, DMatrix};
-use serde_json::{json, Value};
 
-use crate::emit::json::number;
 use crate::eval::Env;
 use crate::model::Model;
 use crate::Derivation;
@@ -404,39 +402,6 @@ fn ground_column(d: &Derivation, env: &Env, p: &str) -> Result<(DMatrix<f64>, DM
     });
     let y = if model.outputs.is_empty() { DMatrix::zeros(dof, 1) } else { y };
     Ok((f, y))
-}
-
-/// The `frequency_response` section.
-pub fn to_json(r: &Frf) -> Value {
-    let curves = |c: &Vec<Vec<Vec<f64>>>| -> Value {
-        Value::Array(
-            c.iter()
-                .map(|row| {
-                    Value::Array(row.iter().map(|v| Value::Array(v.iter().map(|x| number(*x)).collect())).collect())
-                })
-                .collect(),
-        )
-    };
-    let peaks: Vec<Value> = r
-        .peaks
-        .iter()
-        .map(|p| {
-            json!({
-                "output": r.outputs[p.output],
-                "input": r.inputs[p.input],
-                "frequency_hz": number(p.frequency_hz),
-                "magnitude": number(p.magnitude),
-            })
-        })
-        .collect();
-    json!({
-        "frequencies_hz": r.frequencies_hz.iter().map(|x| number(*x)).collect::<Vec<_>>(),
-        "inputs": r.inputs,
-        "outputs": r.outputs,
-        "magnitude": curves(&r.magnitude),
-        "phase_deg": curves(&r.phase_deg),
-        "peaks": peaks,
-    })
 }
 
 /// A pgfplots figure of the magnification curves |H| against frequency (log axes),

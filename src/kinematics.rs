@@ -17,10 +17,7 @@ use crate::cas;
 use crate::model::{Axis, Body, Frame, Model, Orientation};
 use crate::simplify::simplify;
 
-/// A 3-vector of atoms.
-pub type V3 = [Atom; 3];
-/// A 3×3 matrix of atoms, rows.
-pub type M3 = [[Atom; 3]; 3];
+pub use crate::linalg::{dot, mat_mul, mat_vec, tilde, transpose, M3, V3};
 /// A matrix of atoms, rows.
 pub type Matrix = Vec<Vec<Atom>>;
 
@@ -209,11 +206,6 @@ pub fn point(s: &Symbols, r: &V3) -> PointKinematics {
     PointKinematics { position, jacobian, jacobian_t, k_matrix, velocity, acceleration }
 }
 
-/// Σ aᵢ bᵢ.
-pub fn dot(a: &[Atom], b: &[Atom]) -> Atom {
-    a.iter().zip(b).fold(Atom::new(), |acc, (x, y)| acc + x * y)
-}
-
 /// The elementary rotation matrix (2.29)–(2.31): components in the rotated frame
 /// from components in the frame before the rotation.
 pub fn elementary(axis: Axis, angle: &Atom) -> M3 {
@@ -230,23 +222,6 @@ pub fn elementary(axis: Axis, angle: &Atom) -> M3 {
 /// The identity matrix.
 pub fn identity() -> M3 {
     std::array::from_fn(|i| std::array::from_fn(|j| Atom::num(i64::from(i == j))))
-}
-
-/// A B, simplified.
-pub fn mat_mul(a: &M3, b: &M3) -> M3 {
-    std::array::from_fn(|i| {
-        std::array::from_fn(|j| simplify(&(0..3).fold(Atom::new(), |acc, k| acc + &a[i][k] * &b[k][j])))
-    })
-}
-
-/// Aᵀ.
-pub fn transpose(a: &M3) -> M3 {
-    std::array::from_fn(|i| std::array::from_fn(|j| a[j][i].clone()))
-}
-
-/// A v, simplified.
-pub fn mat_vec(a: &M3, v: &V3) -> V3 {
-    std::array::from_fn(|i| simplify(&(0..3).fold(Atom::new(), |acc, k| acc + &a[i][k] * &v[k])))
 }
 
 fn unit(axis: Axis) -> V3 {
@@ -313,12 +288,6 @@ fn zero3() -> V3 {
 
 fn add_m(a: &M3, b: &M3) -> M3 {
     std::array::from_fn(|i| std::array::from_fn(|j| simplify(&(&a[i][j] + &b[i][j]))))
-}
-
-/// φ̃, the cross-product matrix: φ̃ x = φ × x.
-pub fn tilde(p: &V3) -> M3 {
-    let z = Atom::new();
-    [[z.clone(), -&p[2], p[1].clone()], [p[2].clone(), z.clone(), -&p[0]], [-&p[1], p[0].clone(), z]]
 }
 
 fn frame(s: &Symbols, f: &Frame, parent: Option<&Rotation>) -> Rotation {

@@ -15,7 +15,8 @@ use symbolica::atom::Atom;
 
 use crate::cas;
 use crate::energy::{self, Energies};
-use crate::kinematics::{dot, Kinematics, Matrix, V3};
+use crate::kinematics::{Kinematics, Matrix, V3};
+use crate::linalg::{cross, dot};
 use crate::model::Model;
 use crate::simplify::simplify;
 
@@ -211,9 +212,4 @@ fn column_dot(a: &Matrix, i: usize, b: &Matrix, j: usize) -> Atom {
     let ai: Vec<Atom> = a.iter().map(|row| row[i].clone()).collect();
     let bj: Vec<Atom> = b.iter().map(|row| row[j].clone()).collect();
     dot(&ai, &bj)
-}
-
-/// a × b.
-pub fn cross(a: &V3, b: &V3) -> V3 {
-    [&a[1] * &b[2] - &a[2] * &b[1], &a[2] * &b[0] - &a[0] * &b[2], &a[0] * &b[1] - &a[1] * &b[0]]
 }

@@ -14,7 +14,7 @@
 //!     "bodies": [{"name": "bob", "mass": "m", "position": ["l*sin(phi)", "0", "-l*cos(phi)"]}],
 //!     "gravity": ["0", "0", "-g"]
 //! }"#).unwrap();
-//! let d = eomgen::derive(model, &eomgen::Options::default(), &mut |_| {}).unwrap();
+//! let d = eomgen::derive(model, &eomgen::Options::default()).unwrap();
 //! assert_eq!(eomgen::cas::to_expr(&d.eom.mass_matrix[0][0]).to_string(), "l^2*m");
 //! ```
 #![warn(missing_docs)]
@@ -35,6 +35,7 @@ pub mod import;
 pub mod intermediates;
 pub mod kinematics;
 pub mod lagrange;
+pub mod linalg;
 pub mod linearize;
 pub mod model;
 pub mod parser;
@@ -42,6 +43,7 @@ pub mod plot;
 pub mod simplify;
 pub mod simulate;
 pub mod state_space;
+pub mod write;
 
 use energy::Energies;
 use kinematics::Kinematics;
@@ -110,23 +112,17 @@ pub struct Derivation {
 /// println!("cargo:rerun-if-changed=models/pendulum.json");
 /// // lib.rs: include!(concat!(env!("OUT_DIR"), "/pendulum.rs"));
 /// ```
-pub fn generate_rust(model_file: &std::path::Path, out_dir: &std::path::Path) -> Result<std::path::PathBuf, String> {
-    let m = model::load(model_file).map_err(|e| e.to_string())?;
-    let d = derive(m, &Options::default(), &mut |_| {}).map_err(|e| e.to_string())?;
+pub fn generate_rust(model_file: &std::path::Path, out_dir: &std::path::Path) -> Result<std::path::PathBuf, Error> {
+    let d = derive(model::load(model_file)?, &Options::default())?;
     let code = emit::rust::module(&emit::ir::doc(&d), env!("CARGO_PKG_VERSION"));
     let path = out_dir.join(format!("{}.rs", d.model.name));
-    if std::fs::read_to_string(&path).is_ok_and(|old| old == code) {
-        return Ok(path);
-    }
-    let tmp = out_dir.join(format!(".{}.rs.tmp", d.model.name));
-    std::fs::write(&tmp, &code)
-        .and_then(|()| std::fs::rename(&tmp, &path))
-        .map_err(|e| format!("cannot write `{}`: {e}", path.display()))?;
+    write::if_changed(&path, &code).map_err(|source| Error::Write { path: path.clone(), source })?;
     Ok(path)
 }
 
 /// A model that validates but cannot be derived as written.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, thiserror::Error)]
+#[error("model `{model}` is inconsistent:{}", model::bullets(problems))]
 pub struct DeriveError {
     /// The model's name.
     pub model: String,
@@ -134,17 +130,25 @@ pub struct DeriveError {
     pub problems: Vec<model::Problem>,
 }
 
-impl std::fmt::Display for DeriveError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "model `{}` is inconsistent:", self.model)?;
-        for p in &self.problems {
-            write!(f, "\n- {}", p.to_string().replace('\n', "\n "))?;
-        }
-        Ok(())
-    }
+/// Why [`generate_rust`] failed.
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    /// The model file could not be read or is not a valid model.
+    #[error(transparent)]
+    Load(#[from] model::LoadError),
+    /// The model validates but cannot be derived.
+    #[error(transparent)]
+    Derive(#[from] DeriveError),
+    /// An output file could not be written.
+    #[error("cannot write `{}`: {source}", path.display())]
+    Write {
+        /// The file.
+        path: std::path::PathBuf,
+        /// The operating system's reason.
+        #[source]
+        source: std::io::Error,
+    },
 }
-
-impl std::error::Error for DeriveError {}
 
 /// Model expressions that are undefined for every value, such as `1/(x - x)`.
 fn undefined_expressions(m: &Model) -> Vec<model::Problem> {
@@ -173,8 +177,18 @@ fn undefined_expressions(m: &Model) -> Vec<model::Problem> {
         .collect()
 }
 
-/// Runs the whole pipeline; `progress` hears the name of each stage as it starts.
-pub fn derive(model: Model, options: &Options, progress: &mut dyn FnMut(&str)) -> Result<Derivation, DeriveError> {
+/// Runs the whole pipeline.
+pub fn derive(model: Model, options: &Options) -> Result<Derivation, DeriveError> {
+    derive_with_progress(model, options, &mut |_| {})
+}
+
+/// [`derive`], telling `progress` the name of each stage as it starts (the CLI prints
+/// them with their times).
+pub fn derive_with_progress(
+    model: Model,
+    options: &Options,
+    progress: &mut dyn FnMut(&str),
+) -> Result<Derivation, DeriveError> {
     let undefined = undefined_expressions(&model);
     if !undefined.is_empty() {
         return Err(DeriveError { model: model.name.clone(), problems: undefined });

@@ -9,11 +9,9 @@
 //! Symbolic A and B are given when M at the reference is diagonal or f ≤ 2 (then M⁻¹
 //! is short); otherwise they are `null` and only the numeric section has them.
 
-use serde_json::{json, Value};
 use symbolica::atom::Atom;
 
 use crate::cas;
-use crate::emit::json::{matrix, vector};
 use crate::kinematics::{Kinematics, Matrix};
 use crate::lagrange::Eom;
 use crate::model::{Linearize, Model};
@@ -250,30 +248,4 @@ pub(crate) fn measurement(
         })
         .collect();
     (c, d)
-}
-
-/// The `linearized` section.
-pub fn to_json(l: &Linearized) -> Value {
-    let reference: serde_json::Map<String, Value> =
-        l.coordinates.iter().zip(&l.reference).map(|(q, r)| (q.clone(), crate::emit::json::expr(r))).collect();
-    let mut o = serde_json::Map::new();
-    o.insert("reference".into(), Value::Object(reference));
-    o.insert("time_variant".into(), json!(l.time_variant));
-    o.insert("residual".into(), vector(&l.residual));
-    for (key, m) in [("M", &l.m), ("C", &l.c), ("G", &l.g), ("K", &l.k), ("N", &l.n), ("F", &l.f)] {
-        o.insert(key.into(), matrix(m));
-    }
-    o.insert("A".into(), l.a.as_ref().map_or(Value::Null, matrix));
-    o.insert("B".into(), l.b.as_ref().map_or(Value::Null, matrix));
-    o.insert("C_meas".into(), matrix(&l.c_meas));
-    o.insert("D_meas".into(), matrix(&l.d_meas));
-    if !l.reference_inputs.is_empty() {
-        let inputs: serde_json::Map<String, Value> =
-            l.inputs.iter().zip(&l.reference_inputs).map(|(u, r)| (u.clone(), crate::emit::json::expr(r))).collect();
-        o.insert("reference_inputs".into(), Value::Object(inputs));
-    }
-    if !l.warnings.is_empty() {
-        o.insert("warnings".into(), json!(l.warnings));
-    }
-    Value::Object(o)
 }

@@ -230,11 +230,9 @@ pub fn time_svg(t: &[f64], names: &[String], columns: &[Vec<f64>], title: &str) 
 
 fn write(dir: &Path, name: &str, text: &str) -> Res<()> {
     let path = dir.join(name);
-    let tmp = dir.join(format!(".{name}.eomgen-{}.tmp", std::process::id()));
-    std::fs::write(&tmp, text).and_then(|()| std::fs::rename(&tmp, &path)).map_err(|e| {
-        let _ = std::fs::remove_file(&tmp);
-        format!("cannot write `{}`: {e}\n  hint: check that the directory is writable", path.display())
-    })
+    crate::write::if_changed(&path, text)
+        .map(|_| ())
+        .map_err(|e| format!("cannot write `{}`: {e}\n  hint: check that the directory is writable", path.display()))
 }
 
 /// `--plots DIR`: poles.svg and modes.svg (when the model has a linear model), bode.svg

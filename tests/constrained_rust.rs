@@ -105,7 +105,7 @@ fn build() -> String {
     for name in MODELS {
         let p = Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("examples/constrained/{name}.json"));
         let m = eomgen::model::load(&p).unwrap();
-        let d = eomgen::derive(m, &eomgen::Options::default(), &mut |_| {}).unwrap();
+        let d = eomgen::derive(m, &eomgen::Options::default()).unwrap();
         let code = eomgen::emit::rust::module(&eomgen::emit::ir::doc(&d), "test");
         write_if_changed(&src.join(format!("{name}.rs")), &code);
         lib.push_str(&format!("/// `{name}`.\npub mod {name} {{\n    include!(\"{name}.rs\");\n}}\n"));

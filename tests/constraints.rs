@@ -20,7 +20,7 @@ fn constrained(name: &str) -> Model {
 }
 
 fn derive(m: Model) -> Derivation {
-    eomgen::derive(m, &eomgen::Options::default(), &mut |_| {}).unwrap_or_else(|e| panic!("{e}"))
+    eomgen::derive(m, &eomgen::Options::default()).unwrap_or_else(|e| panic!("{e}"))
 }
 
 fn reduced(d: &Derivation) -> &Reduced {
@@ -260,7 +260,7 @@ fn constraint_forces_satisfy_the_full_equations() {
 fn error(json: &str) -> String {
     match model::from_str(json) {
         Err(e) => e.to_string(),
-        Ok(m) => match eomgen::derive(m, &eomgen::Options::default(), &mut |_| {}) {
+        Ok(m) => match eomgen::derive(m, &eomgen::Options::default()) {
             Ok(_) => panic!("the model was accepted"),
             Err(e) => e.to_string(),
         },

@@ -49,7 +49,7 @@ fn outputs_do_not_depend_on_symbol_creation_order_or_process() {
     }
     for (file, emit, text) in expected {
         let m = eomgen::model::load(&file).unwrap();
-        let d = eomgen::derive(m, &eomgen::Options::default(), &mut |_| {}).unwrap();
+        let d = eomgen::derive(m, &eomgen::Options::default()).unwrap();
         let doc = eomgen::emit::ir::doc(&d);
         let again = match emit {
             "json" => eomgen::emit::json::to_string(&d),

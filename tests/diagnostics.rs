@@ -5,7 +5,7 @@ use common::*;
 use eomgen::Options;
 
 fn warnings(json: &str) -> Vec<String> {
-    eomgen::derive(model(json), &Options::default(), &mut |_| {}).unwrap().warnings
+    eomgen::derive(model(json), &Options::default()).unwrap().warnings
 }
 
 #[test]
@@ -52,7 +52,7 @@ fn a_coordinate_nothing_depends_on() {
 #[test]
 fn the_examples_are_not_degenerate() {
     for (name, m) in examples() {
-        let d = eomgen::derive(m, &Options::default(), &mut |_| {}).unwrap();
+        let d = eomgen::derive(m, &Options::default()).unwrap();
         assert!(d.warnings.is_empty(), "{name}: {:?}", d.warnings);
     }
 }
@@ -63,7 +63,7 @@ fn an_expression_undefined_everywhere_is_an_error_with_its_path() {
         r#"{"name": "z", "coordinates": ["x"], "parameters": {"m": 1},
         "bodies": [{"name": "b", "mass": "m", "position": ["x", "0", "0"]}], "potential": ["x^2", "1/(x - x)"]}"#,
     );
-    let e = eomgen::derive(m, &Options::default(), &mut |_| {}).unwrap_err().to_string();
+    let e = eomgen::derive(m, &Options::default()).unwrap_err().to_string();
     assert_eq!(
         e,
         "model `z` is inconsistent:\n- `potential[1]`: `1/(x - x)` is undefined (a division by zero or the like)\n   hint: write the expression so that it has a finite value"

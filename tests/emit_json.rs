@@ -25,7 +25,7 @@ fn same(s: &Value, a: &Atom, env: &Env, what: &str) {
 #[test]
 fn every_expression_parses_back_to_the_derived_value() {
     for (name, m) in examples() {
-        let d = eomgen::derive(m.clone(), &Options::default(), &mut |_| {}).unwrap();
+        let d = eomgen::derive(m.clone(), &Options::default()).unwrap();
         let doc: Value = serde_json::from_str(&emit::json::to_string(&d)).unwrap();
         let mut rng = Rng::new(17);
         for _ in 0..5 {
@@ -149,12 +149,8 @@ fn strings(v: &Value, ptr: &str, out: &mut Vec<String>) {
 /// Every expression of the document (kinematics, energy, eom, linearized: every key)
 /// against the derivation in memory, at random parameters and states.
 fn every_key(m: &Model, rng: &mut Rng) {
-    let d = eomgen::derive(
-        m.clone(),
-        &Options { form: eomgen::intermediates::Form::Expanded, ..Options::default() },
-        &mut |_| {},
-    )
-    .unwrap();
+    let d = eomgen::derive(m.clone(), &Options { form: eomgen::intermediates::Form::Expanded, ..Options::default() })
+        .unwrap();
     let doc: Value = serde_json::from_str(&emit::json::to_string(&d)).unwrap();
     assert_eq!(doc["coordinates"], serde_json::json!(m.coordinates));
     assert_eq!(doc["inputs"], serde_json::json!(m.inputs));
@@ -231,7 +227,7 @@ fn every_key_parses_back_at_random_parameters_on_examples_and_random_mechanisms(
 #[test]
 fn symbolic_state_matrices_agree_with_the_numeric_section() {
     for (name, m) in examples() {
-        let d = eomgen::derive(m.clone(), &Options::default(), &mut |_| {}).unwrap();
+        let d = eomgen::derive(m.clone(), &Options::default()).unwrap();
         let (Some(l), Some(n)) = (&d.linearized, &d.numeric) else { continue };
         let (Some(a), Some((an, bn))) = (&l.a, &n.state_space) else { continue };
         let env = Env::defaults(&m);
@@ -251,8 +247,8 @@ fn symbolic_state_matrices_agree_with_the_numeric_section() {
 #[test]
 fn the_document_is_deterministic_and_follows_the_schema_order() {
     let m = example("rotating_roll");
-    let a = emit::json::to_string(&eomgen::derive(m.clone(), &Options::default(), &mut |_| {}).unwrap());
-    let b = emit::json::to_string(&eomgen::derive(m, &Options::default(), &mut |_| {}).unwrap());
+    let a = emit::json::to_string(&eomgen::derive(m.clone(), &Options::default()).unwrap());
+    let b = emit::json::to_string(&eomgen::derive(m, &Options::default()).unwrap());
     assert_eq!(a, b);
     let doc: Value = serde_json::from_str(&a).unwrap();
     let keys: Vec<&str> = doc.as_object().unwrap().keys().map(String::as_str).collect();

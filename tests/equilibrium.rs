@@ -23,7 +23,7 @@ fn torqued(tau: f64) -> Model {
 }
 
 fn derive(m: Model) -> Derivation {
-    eomgen::derive(m, &Options::default(), &mut |_| {}).unwrap()
+    eomgen::derive(m, &Options::default()).unwrap()
 }
 
 fn find(d: &Derivation, guess: &[f64]) -> Result<equilibrium::Equilibrium, String> {

@@ -7,13 +7,12 @@ use eomgen::frf::{self, Excitation, Spec};
 use nalgebra::{Complex, DMatrix};
 
 fn derive(json: &str) -> eomgen::Derivation {
-    eomgen::derive(eomgen::model::from_str(json).unwrap(), &eomgen::Options::default(), &mut |_| {}).unwrap()
+    eomgen::derive(eomgen::model::from_str(json).unwrap(), &eomgen::Options::default()).unwrap()
 }
 
 fn example(name: &str) -> eomgen::Derivation {
     let p = format!("{}/examples/models/{name}.json", env!("CARGO_MANIFEST_DIR"));
-    eomgen::derive(eomgen::model::load(std::path::Path::new(&p)).unwrap(), &eomgen::Options::default(), &mut |_| {})
-        .unwrap()
+    eomgen::derive(eomgen::model::load(std::path::Path::new(&p)).unwrap(), &eomgen::Options::default()).unwrap()
 }
 
 fn response(d: &eomgen::Derivation, e: Excitation, range: &str) -> frf::Frf {

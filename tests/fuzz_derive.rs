@@ -285,8 +285,8 @@ fn mutated_valid_models_derive_to_a_finite_symmetric_mass_matrix() {
                 done();
                 return Ok(());
             };
-            let d = eomgen::derive(m.clone(), &Options::default(), &mut |_| {})
-                .unwrap_or_else(|e| panic!("derive failed: {e}\n{text}"));
+            let d =
+                eomgen::derive(m.clone(), &Options::default()).unwrap_or_else(|e| panic!("derive failed: {e}\n{text}"));
             let mut rng = Rng::new(3);
             for _ in 0..3 {
                 let env = random_state(&m, &mut rng);

@@ -12,7 +12,7 @@ use eomgen::{Derivation, Options};
 use symbolica::atom::Atom;
 
 fn derive(m: eomgen::model::Model, form: Form) -> Derivation {
-    eomgen::derive(m, &Options { form, ..Options::default() }, &mut |_| {}).unwrap()
+    eomgen::derive(m, &Options { form, ..Options::default() }).unwrap()
 }
 
 /// The state with the intermediates of `d` evaluated.

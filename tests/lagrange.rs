@@ -8,6 +8,7 @@ use eomgen::energy::{self, Energies};
 use eomgen::eval::Env;
 use eomgen::kinematics::{self, Kinematics};
 use eomgen::lagrange::{self, Eom};
+use eomgen::linalg;
 use eomgen::model::Model;
 use eomgen::parser::parse;
 use eomgen::simplify::simplify;
@@ -240,7 +241,7 @@ fn kinetic_energy_about_a_reference_point_has_the_coupling_term_3_127() {
     let r = k.bodies[0].rotation.as_ref().unwrap();
     let coupling = kinematics::dot(
         &[atom("x_dot"), atom("0"), atom("0")],
-        &lagrange::cross(&r.omega, &r.a_ik.clone().map(|row| row[2].clone()).map(|x| -x * atom("s"))),
+        &linalg::cross(&r.omega, &r.a_ik.clone().map(|row| row[2].clone()).map(|x| -x * atom("s"))),
     );
     assert!(!simplify(&coupling).is_zero());
 }
@@ -253,7 +254,7 @@ fn steiner_for_a_rod_about_its_end() {
         [atom("0"), atom("m*l^2/12"), atom("0")],
         [atom("0"), atom("0"), atom("0")],
     ];
-    let ja = energy::steiner(&js, &atom("m"), &[atom("0"), atom("0"), atom("l/2")]);
+    let ja = linalg::steiner(&js, &atom("m"), &[atom("0"), atom("0"), atom("l/2")]);
     assert_same(&ja[0][0], "m*l^2/3");
     assert_same(&ja[1][1], "m*l^2/3");
     assert_same(&ja[2][2], "0");
@@ -263,7 +264,7 @@ fn steiner_for_a_rod_about_its_end() {
 fn an_inconsistent_reference_point_is_an_error() {
     let bad =
         model(&pivoted_cuboid(r#", "reference_point": {"position": ["x", "0", "0"], "offset": ["0", "0", "s"]}"#));
-    let e = eomgen::derive(bad, &eomgen::Options::default(), &mut |_| {}).unwrap_err().to_string();
+    let e = eomgen::derive(bad, &eomgen::Options::default()).unwrap_err().to_string();
     assert_eq!(
         e,
         "model `cart_cuboid` is inconsistent:\n- `bodies[0].reference_point`: `position` is not `reference_point.position` + A_IK `offset` (components [0, 1, 2] differ)\n   hint: the offset is r_AS in body components; the centre of mass must be at r_A + A_IK r_AS"

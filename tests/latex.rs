@@ -15,7 +15,7 @@ fn models_dir() -> PathBuf {
 
 fn doc(name: &str) -> Doc {
     let m = eomgen::model::load(&models_dir().join(format!("{name}.json"))).unwrap();
-    eomgen::emit::ir::doc(&eomgen::derive(m, &eomgen::Options::default(), &mut |_| {}).unwrap())
+    eomgen::emit::ir::doc(&eomgen::derive(m, &eomgen::Options::default()).unwrap())
 }
 
 fn names() -> Vec<String> {

@@ -12,7 +12,7 @@ use nalgebra::{DMatrix, DVector};
 use symbolica::atom::Atom;
 
 fn derive(m: Model) -> Derivation {
-    eomgen::derive(m, &Options::default(), &mut |_| {}).unwrap()
+    eomgen::derive(m, &Options::default()).unwrap()
 }
 
 /// The reference state at time t: q_r, q̇_r, q̈_r and u_r evaluated.
@@ -224,8 +224,7 @@ fn three_mass_chain_frequencies_equal_a_direct_eigen_solve() {
 
 #[test]
 fn discrete_matrices_equal_a_fine_integration() {
-    let d = eomgen::derive(example("three_mass_chain"), &Options { dt: Some(0.01), ..Options::default() }, &mut |_| {})
-        .unwrap();
+    let d = eomgen::derive(example("three_mass_chain"), &Options { dt: Some(0.01), ..Options::default() }).unwrap();
     let n = d.numeric.unwrap();
     let (a, b) = n.state_space.clone().unwrap();
     let (dt, ad, bd) = n.discrete.unwrap();

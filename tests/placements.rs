@@ -12,7 +12,7 @@ use serde_json::{json, Map, Value};
 use symbolica::atom::Atom;
 
 fn run(m: Model) -> Derivation {
-    derive(m, &Options { form: eomgen::intermediates::Form::Expanded, ..Options::default() }, &mut |_| {})
+    derive(m, &Options { form: eomgen::intermediates::Form::Expanded, ..Options::default() })
         .unwrap_or_else(|e| panic!("{e}"))
 }
 

@@ -261,7 +261,7 @@ fn check(m: &Model) {
 /// The linear model against finite differences of Φ = M q̈ + h − Q at the reference
 /// q_r(t₀), q̇_r, q̈_r, u_r, at random parameters and a random time t₀.
 fn linear_model(m: &Model, ml: &[Vec<Expr>], hl: &[Expr], ql: &[Expr], rng: &mut Rng) {
-    let d = eomgen::derive(m.clone(), &Options::default(), &mut |_| {}).unwrap();
+    let d = eomgen::derive(m.clone(), &Options::default()).unwrap();
     let l = d.linearized.as_ref().unwrap();
     let lin = m.linearize.as_ref().unwrap();
     let f = m.dof();

@@ -34,7 +34,7 @@ fn docs() -> Vec<Doc> {
         .iter()
         .map(|p| {
             let m = eomgen::model::load(p).unwrap();
-            eomgen::emit::ir::doc(&eomgen::derive(m, &eomgen::Options::default(), &mut |_| {}).unwrap())
+            eomgen::emit::ir::doc(&eomgen::derive(m, &eomgen::Options::default()).unwrap())
         })
         .collect();
     let by_name = |n: &str| docs.iter().find(|d| d.name == n).unwrap().clone();
@@ -49,7 +49,7 @@ fn docs() -> Vec<Doc> {
     // A spatial chain on named intermediates (issue 14): `let` lines shared by M and h.
     let chain = eomgen::model::from_str(&eomgen::generators::spatial_chain(2)).unwrap();
     let options = eomgen::Options { form: eomgen::intermediates::Form::Intermediates, ..Default::default() };
-    let d = eomgen::derive(chain, &options, &mut |_| {}).unwrap();
+    let d = eomgen::derive(chain, &options).unwrap();
     assert!(!d.intermediates.is_empty());
     docs.push(eomgen::emit::ir::doc(&d));
     docs

@@ -7,7 +7,7 @@ use eomgen::model::Model;
 use eomgen::simulate::{self, Options, Program, Source};
 
 fn derive(json: &str) -> eomgen::Derivation {
-    eomgen::derive(eomgen::model::from_str(json).unwrap(), &eomgen::Options::default(), &mut |_| {}).unwrap()
+    eomgen::derive(eomgen::model::from_str(json).unwrap(), &eomgen::Options::default()).unwrap()
 }
 
 fn example(name: &str) -> String {

@@ -27,7 +27,7 @@ fn generate(model: &Path, out: &Path) {
 /// 5 s of the double pendulum from φ1 = 1, φ2 = −0.5 at rest, every 0.05 s, with tight tolerances.
 fn reference_trajectory(model: &Path, csv: &Path) {
     let m = eomgen::model::load(model).unwrap_or_else(|e| panic!("eomgen: {e}"));
-    let d = eomgen::derive(m, &eomgen::Options::default(), &mut |_| {}).unwrap_or_else(|e| panic!("eomgen: {e}"));
+    let d = eomgen::derive(m, &eomgen::Options::default()).unwrap_or_else(|e| panic!("eomgen: {e}"));
     let o = eomgen::simulate::Options {
         t_end: 5.0,
         dt_out: 0.05,

@@ -139,7 +139,7 @@ pub fn run(args: &Args) -> ExitCode {
         Ok(g) => g,
         Err(e) => return super::fail(&format!("--equilibrium: {e}")),
     };
-    let mut d = match eomgen::derive(m, &options, progress) {
+    let mut d = match eomgen::derive_with_progress(m, &options, progress) {
         Ok(d) => d,
         Err(e) => return super::fail(&e),
     };
@@ -179,7 +179,7 @@ pub fn run(args: &Args) -> ExitCode {
             None => emit::json::to_string(&d),
             Some(r) => {
                 let mut doc = emit::json::document(&d);
-                doc["frequency_response"] = eomgen::frf::to_json(r);
+                doc["frequency_response"] = eomgen::emit::json::frequency_response(r);
                 let mut s = serde_json::to_string_pretty(&doc).expect("a JSON value always serialises");
                 s.push('\n');
                 s

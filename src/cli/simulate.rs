@@ -71,7 +71,7 @@ pub fn run(args: &Args) -> ExitCode {
     let start = Instant::now();
     let name = m.name.clone();
     let progress = &mut |stage: &str| eprintln!("[{:>6.2} s] {name}: {stage}", start.elapsed().as_secs_f64());
-    let d = match eomgen::derive(m, &Options::default(), progress) {
+    let d = match eomgen::derive_with_progress(m, &Options::default(), progress) {
         Ok(d) => d,
         Err(e) => return super::fail(&e),
     };

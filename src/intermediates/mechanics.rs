@@ -33,7 +33,8 @@ use crate::cas;
 use crate::energy::{self, Energies};
 use crate::expr::Expr;
 use crate::kinematics::{self, dot, BodyKinematics, Kinematics, Matrix, PointKinematics, Rotation, Symbols, M3, V3};
-use crate::lagrange::{cross, Eom};
+use crate::lagrange::Eom;
+use crate::linalg::cross;
 use crate::model::{Application, Axis, Model, Orientation, Placement, Site, Vec3};
 
 /// The derivation on intermediates.

@@ -13,7 +13,6 @@ pub mod problem;
 pub mod read;
 pub mod symbols;
 
-use std::fmt;
 use std::path::{Path, PathBuf};
 
 pub use placement::{Placement, Point, Site};
@@ -217,16 +216,19 @@ pub struct Linearize {
 }
 
 /// Why a model could not be loaded.
-#[derive(Debug)]
+#[derive(Debug, thiserror::Error)]
 pub enum LoadError {
     /// The file could not be read.
+    #[error("cannot read `{}`: {source}", path.display())]
     Read {
         /// The file.
         path: PathBuf,
         /// The operating system's reason.
+        #[source]
         source: std::io::Error,
     },
     /// The text is not valid JSON.
+    #[error("`{}` is not valid JSON: {} at line {} column {}", path.display(), error.message, error.line, error.column)]
     Syntax {
         /// The file (or `<input>`).
         path: PathBuf,
@@ -234,6 +236,7 @@ pub enum LoadError {
         error: json::SyntaxError,
     },
     /// The JSON is not a valid model; every problem found.
+    #[error("`{}` is not a valid eomgen/1 model ({}):{}", path.display(), count(problems.len(), "problem"), bullets(problems))]
     Invalid {
         /// The file (or `<input>`).
         path: PathBuf,
@@ -242,36 +245,15 @@ pub enum LoadError {
     },
 }
 
-impl fmt::Display for LoadError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            LoadError::Read { path, source } => write!(f, "cannot read `{}`: {source}", path.display()),
-            LoadError::Syntax { path, error } => write!(
-                f,
-                "`{}` is not valid JSON: {} at line {} column {}",
-                path.display(),
-                error.message,
-                error.line,
-                error.column
-            ),
-            LoadError::Invalid { path, problems } => {
-                let n = problems.len();
-                write!(
-                    f,
-                    "`{}` is not a valid eomgen/1 model ({n} problem{}):",
-                    path.display(),
-                    if n == 1 { "" } else { "s" }
-                )?;
-                for p in problems {
-                    write!(f, "\n- {}", p.to_string().replace('\n', "\n "))?;
-                }
-                Ok(())
-            }
-        }
-    }
+/// "1 problem", "2 problems".
+fn count(n: usize, what: &str) -> String {
+    format!("{n} {what}{}", if n == 1 { "" } else { "s" })
 }
 
-impl std::error::Error for LoadError {}
+/// Each problem on its own line, `- ` first, continuation lines indented.
+pub(crate) fn bullets(problems: &[Problem]) -> String {
+    problems.iter().map(|p| format!("\n- {}", p.to_string().replace('\n', "\n "))).collect()
+}
 
 /// Reads and validates a model file.
 pub fn load(path: &Path) -> Result<Model, LoadError> {

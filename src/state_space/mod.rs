@@ -5,9 +5,7 @@
 pub mod numeric;
 
 use nalgebra::DMatrix;
-use serde_json::{json, Map, Value};
 
-use crate::emit::json::number;
 use crate::eval::Env;
 use crate::kinematics::Matrix;
 use crate::linearize::Linearized;
@@ -80,42 +78,4 @@ pub fn derive(model: &Model, l: &Linearized, dt: Option<f64>) -> Numeric {
         discrete,
         warnings,
     }
-}
-
-/// A numeric matrix as rows of numbers.
-pub fn rows(m: &DMatrix<f64>) -> Value {
-    Value::Array((0..m.nrows()).map(|i| Value::Array((0..m.ncols()).map(|j| number(m[(i, j)])).collect())).collect())
-}
-
-/// The `numeric` section.
-pub fn to_json(n: &Numeric) -> Value {
-    let mut o = Map::new();
-    for (name, m) in &n.matrices {
-        o.insert((*name).into(), rows(m));
-    }
-    let (a, b) = match &n.state_space {
-        Some((a, b)) => (rows(a), rows(b)),
-        None => (Value::Null, Value::Null),
-    };
-    o.insert("A".into(), a);
-    o.insert("B".into(), b);
-    o.insert("poles".into(), Value::Array(n.poles.iter().map(|p| json!([number(p.re), number(p.im)])).collect()));
-    o.insert("stable".into(), json!(n.stable));
-    o.insert("natural_frequencies_hz".into(), n.pairs.iter().map(|p| number(p.frequency_hz)).collect());
-    o.insert("damping_ratios".into(), n.pairs.iter().map(|p| number(p.damping_ratio)).collect());
-    if let Some(md) = &n.modes {
-        o.insert(
-            "modes".into(),
-            json!({"frequencies_hz": md.frequencies_hz.iter().map(|x| number(*x)).collect::<Vec<_>>(), "shapes": rows(&md.shapes)}),
-        );
-    }
-    if let Some((dt, ad, bd)) = &n.discrete {
-        o.insert("dt".into(), number(*dt));
-        o.insert("A_dis".into(), rows(ad));
-        o.insert("B_dis".into(), rows(bd));
-    }
-    if !n.warnings.is_empty() {
-        o.insert("warnings".into(), json!(n.warnings));
-    }
-    Value::Object(o)
 }

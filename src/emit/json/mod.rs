@@ -7,6 +7,9 @@ use symbolica::atom::Atom;
 use crate::kinematics::{Matrix, PointKinematics, Rotation};
 use crate::Derivation;
 
+mod sections;
+pub use sections::{frequency_response, rows};
+
 thread_local! {
     /// See `emit::ir`: expressions on intermediates are printed as they are.
     static PLAIN: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
@@ -91,16 +94,16 @@ fn document_of(d: &Derivation) -> Value {
         }),
     );
     if let Some(c) = &d.constraints {
-        root.insert("constraints".into(), crate::constraints::to_json(c, &d.kinematics.symbols));
+        root.insert("constraints".into(), sections::constraints(c, &d.kinematics.symbols));
     }
     if let Some(l) = &d.linearized {
-        root.insert("linearized".into(), crate::linearize::to_json(l));
+        root.insert("linearized".into(), sections::linearized(l));
     }
     if let Some(n) = &d.numeric {
-        root.insert("numeric".into(), crate::state_space::to_json(n));
+        root.insert("numeric".into(), sections::numeric(n));
     }
     if let Some(e) = &d.equilibrium {
-        root.insert("equilibrium".into(), crate::equilibrium::to_json(m, e));
+        root.insert("equilibrium".into(), sections::equilibrium(m, e));
     }
     if !d.warnings.is_empty() {
         root.insert("warnings".into(), json!(d.warnings));

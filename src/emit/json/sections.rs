@@ -1,0 +1,152 @@
+//! The sections of the stages after the equations of motion: each stage module
+//! computes its data, and these functions alone write it as JSON.
+
+use nalgebra::DMatrix;
+use serde_json::{json, Map, Value};
+
+use super::{expr, matrix, number, vector};
+use crate::constraints::Reduced;
+use crate::equilibrium::Equilibrium;
+use crate::frf::Frf;
+use crate::kinematics::Symbols;
+use crate::linearize::Linearized;
+use crate::model::Model;
+use crate::state_space::Numeric;
+
+/// The `linearized` section.
+pub fn linearized(l: &Linearized) -> Value {
+    let reference: serde_json::Map<String, Value> =
+        l.coordinates.iter().zip(&l.reference).map(|(q, r)| (q.clone(), expr(r))).collect();
+    let mut o = serde_json::Map::new();
+    o.insert("reference".into(), Value::Object(reference));
+    o.insert("time_variant".into(), json!(l.time_variant));
+    o.insert("residual".into(), vector(&l.residual));
+    for (key, m) in [("M", &l.m), ("C", &l.c), ("G", &l.g), ("K", &l.k), ("N", &l.n), ("F", &l.f)] {
+        o.insert(key.into(), matrix(m));
+    }
+    o.insert("A".into(), l.a.as_ref().map_or(Value::Null, matrix));
+    o.insert("B".into(), l.b.as_ref().map_or(Value::Null, matrix));
+    o.insert("C_meas".into(), matrix(&l.c_meas));
+    o.insert("D_meas".into(), matrix(&l.d_meas));
+    if !l.reference_inputs.is_empty() {
+        let inputs: serde_json::Map<String, Value> =
+            l.inputs.iter().zip(&l.reference_inputs).map(|(u, r)| (u.clone(), expr(r))).collect();
+        o.insert("reference_inputs".into(), Value::Object(inputs));
+    }
+    if !l.warnings.is_empty() {
+        o.insert("warnings".into(), json!(l.warnings));
+    }
+    Value::Object(o)
+}
+
+/// The `numeric` section.
+pub fn numeric(n: &Numeric) -> Value {
+    let mut o = Map::new();
+    for (name, m) in &n.matrices {
+        o.insert((*name).into(), rows(m));
+    }
+    let (a, b) = match &n.state_space {
+        Some((a, b)) => (rows(a), rows(b)),
+        None => (Value::Null, Value::Null),
+    };
+    o.insert("A".into(), a);
+    o.insert("B".into(), b);
+    o.insert("poles".into(), Value::Array(n.poles.iter().map(|p| json!([number(p.re), number(p.im)])).collect()));
+    o.insert("stable".into(), json!(n.stable));
+    o.insert("natural_frequencies_hz".into(), n.pairs.iter().map(|p| number(p.frequency_hz)).collect());
+    o.insert("damping_ratios".into(), n.pairs.iter().map(|p| number(p.damping_ratio)).collect());
+    if let Some(md) = &n.modes {
+        o.insert(
+            "modes".into(),
+            json!({"frequencies_hz": md.frequencies_hz.iter().map(|x| number(*x)).collect::<Vec<_>>(), "shapes": rows(&md.shapes)}),
+        );
+    }
+    if let Some((dt, ad, bd)) = &n.discrete {
+        o.insert("dt".into(), number(*dt));
+        o.insert("A_dis".into(), rows(ad));
+        o.insert("B_dis".into(), rows(bd));
+    }
+    if !n.warnings.is_empty() {
+        o.insert("warnings".into(), json!(n.warnings));
+    }
+    Value::Object(o)
+}
+
+/// A numeric matrix as rows of numbers.
+pub fn rows(m: &DMatrix<f64>) -> Value {
+    Value::Array((0..m.nrows()).map(|i| Value::Array((0..m.ncols()).map(|j| number(m[(i, j)])).collect())).collect())
+}
+
+/// The `equilibrium` section.
+pub fn equilibrium(m: &Model, e: &Equilibrium) -> Value {
+    let named = |xs: &[f64]| -> Map<String, Value> {
+        m.coordinates.iter().cloned().zip(xs.iter().map(|x| number(*x))).collect()
+    };
+    json!({
+        "guess": named(&e.guess),
+        "point": named(&e.point),
+        "residual": number(e.residual),
+        "steps": e.steps,
+        "poles": e.poles.iter().map(|p| json!([number(p.re), number(p.im)])).collect::<Vec<_>>(),
+        "stable": e.stable,
+    })
+}
+
+/// The `frequency_response` section.
+pub fn frequency_response(r: &Frf) -> Value {
+    let curves = |c: &Vec<Vec<Vec<f64>>>| -> Value {
+        Value::Array(
+            c.iter()
+                .map(|row| {
+                    Value::Array(row.iter().map(|v| Value::Array(v.iter().map(|x| number(*x)).collect())).collect())
+                })
+                .collect(),
+        )
+    };
+    let peaks: Vec<Value> = r
+        .peaks
+        .iter()
+        .map(|p| {
+            json!({
+                "output": r.outputs[p.output],
+                "input": r.inputs[p.input],
+                "frequency_hz": number(p.frequency_hz),
+                "magnitude": number(p.magnitude),
+            })
+        })
+        .collect();
+    json!({
+        "frequencies_hz": r.frequencies_hz.iter().map(|x| number(*x)).collect::<Vec<_>>(),
+        "inputs": r.inputs,
+        "outputs": r.outputs,
+        "magnitude": curves(&r.magnitude),
+        "phase_deg": curves(&r.phase_deg),
+        "peaks": peaks,
+    })
+}
+
+/// The output section `constraints` (MODEL_FORMAT "Constraints").
+pub fn constraints(r: &Reduced, s: &Symbols) -> Value {
+    let accelerations: Vec<String> = r.independent_index.iter().map(|&i| s.qdd[i].clone()).collect();
+    let nh = r.holonomic.len();
+    json!({
+        "holonomic": vector(&r.holonomic),
+        "nonholonomic": vector(&r.nonholonomic),
+        "dependent": r.dependent,
+        "independent_velocities": r.independent_velocities,
+        "jacobian": matrix(&r.jacobian),
+        "velocity_transform": matrix(&r.t),
+        "velocity_transform_t": vector(&r.tau),
+        "acceleration_bias": vector(&r.bias),
+        "reduced": {
+            "mass_matrix": matrix(&r.mass_matrix),
+            "h": vector(&r.h),
+            "generalized_forces": vector(&r.q),
+        },
+        "constraint_forces": {
+            "accelerations": accelerations,
+            "lambda": vector(&r.forces[..nh]),
+            "mu": vector(&r.forces[nh..]),
+        },
+    })
+}
