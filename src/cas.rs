@@ -275,13 +275,28 @@ pub fn is_sum(a: &Atom) -> bool {
     matches!(a.as_view(), AtomView::Add(_))
 }
 
+/// `p/q` or `p` as printed by Symbolica, as an exact number if it fits in 128 bits.
+fn large_rational(text: &str) -> Expr {
+    let mut parts = text.trim().splitn(2, '/');
+    let p = parts.next().and_then(|x| x.trim().parse::<i128>().ok());
+    let q = parts.next().map_or(Some(1), |x| x.trim().parse::<i128>().ok());
+    match (p, q) {
+        (Some(p), Some(q)) if q > 0 => Expr::Num(p, q),
+        _ => Expr::Sym("undefined".into()),
+    }
+}
+
 fn view_to_expr(v: AtomView<'_>, canonical: bool) -> Expr {
     let rec = |x: AtomView<'_>| view_to_expr(x, canonical);
     match v {
         AtomView::Num(n) => match n.get_coeff_view() {
             CoefficientView::Natural(p, q, _, _) => Expr::Num(p as i128, q as i128),
-            // Infinity or an indeterminate value (a division by zero), a float or a huge
-            // rational: `derive` reports undefined model expressions before they get here.
+            // A rational beyond 64 bits (long decimals multiply up quickly: found by the
+            // random constrained mechanisms of tests/constraints.rs), exact while it fits
+            // in 128 bits.
+            CoefficientView::Large(..) => large_rational(&v.to_owned().to_string()),
+            // Infinity or an indeterminate value (a division by zero), a float:
+            // `derive` reports undefined model expressions before they get here.
             _ => Expr::Sym("undefined".into()),
         },
         AtomView::Var(x) if x.get_symbol() == Symbol::E => Expr::Fun(Func::Exp, vec![Expr::int(1)]),

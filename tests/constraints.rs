@@ -336,3 +336,238 @@ fn reference_must_satisfy_the_constraints() {
          point (and motion) on which every constraint holds"
     );
 }
+
+/// Random constrained mechanisms (tests/common/mechanisms.rs `constrained`): points of
+/// chains on lines (also moving ones) and circles, closed chains, velocity constraints,
+/// sleighs and rolling discs, each at random consistent states, against quantities
+/// formed here from the model's own constraint expressions by finite differences and
+/// nalgebra, never from the library's T:
+/// - T and τ = [I; −A_d⁻¹ A_i] q̇_i-solution with A = [Φ_q; Ψ_q̇] by differences;
+/// - Φ_q T = 0 and Ψ_q̇ T = 0 (library T, differentiated Φ, Ψ);
+/// - M_r = Tᵀ M T and Q_r = Tᵀ Q from the unconstrained M, Q and the T formed here;
+/// - q̈ = T q̈_i + Ṫ q̇_i + τ̇ (q̈_i from M_r, h_r, Q_r) keeps the constraints at the
+///   acceleration level (Φ̈ = 0 and Ψ̇ = 0 by differences along the motion);
+/// - λ, μ satisfy M q̈ + h = Q + Φ_qᵀ λ + Ψ_q̇ᵀ μ with the differentiated Φ_q, Ψ_q̇;
+/// - the energy balance d(T + V)/dt = q̇ᵀ(Q − ∂D/∂q̇) − νᵀ a of the reduced motion
+///   (zero constraint power unless a constraint moves with time).
+///
+/// `EOMGEN_CASES`/10 mechanisms (default 10, CI 100) from `EOMGEN_SEED` (default 2024).
+#[test]
+fn random_constrained_mechanisms() {
+    let seed = common::mechanisms::seed(2024);
+    let count = common::mechanisms::cases(100).div_ceil(10);
+    let mut seen = std::collections::BTreeSet::new();
+    common::mechanisms::for_each_constrained(seed, count, &mut |m, kind, q0| {
+        seen.insert(kind.to_string());
+        check_constrained(m, q0);
+    });
+    if count >= common::mechanisms::CONSTRAINED_KINDS.len() as u64 {
+        let missing: Vec<_> = common::mechanisms::CONSTRAINED_KINDS.iter().filter(|k| !seen.contains(**k)).collect();
+        assert!(missing.is_empty(), "no random constrained mechanism of kind {missing:?} (seed {seed})");
+    }
+}
+
+/// Per-entry tolerance of the difference checks (`common::close`).
+const FD: f64 = 1e-6;
+
+fn model_values(env: &Env, v: &[eomgen::expr::Expr]) -> DVector<f64> {
+    DVector::from_iterator(v.len(), v.iter().map(|e| common::value(e, env)))
+}
+
+#[track_caller]
+fn entries(a: &DMatrix<f64>, b: &DMatrix<f64>, tol: f64, what: &str) {
+    assert_eq!(a.shape(), b.shape(), "{what}: shape");
+    for i in 0..a.nrows() {
+        for j in 0..a.ncols() {
+            common::assert_close(a[(i, j)], b[(i, j)], tol, &format!("{what} [{i}][{j}]\n{a}\n{b}"));
+        }
+    }
+}
+
+#[track_caller]
+fn entries_v(a: &DVector<f64>, b: &DVector<f64>, tol: f64, what: &str) {
+    assert_eq!(a.len(), b.len(), "{what}: length");
+    for i in 0..a.len() {
+        common::assert_close(a[i], b[i], tol, &format!("{what} [{i}]\n{a}\n{b}"));
+    }
+}
+
+/// A = [Φ_q; Ψ_q̇] and a = [Φ_t; Ψ(q̇ = 0)] of the model's constraint expressions, by
+/// central differences (Ψ is affine in q̇: its differences are exact up to rounding).
+fn velocity_form(m: &Model, env: &Env) -> (DMatrix<f64>, DVector<f64>) {
+    let c = m.constraints.as_ref().unwrap();
+    let (nh, f) = (c.holonomic.len(), m.dof());
+    let mut a = DMatrix::zeros(nh + c.nonholonomic.len(), f);
+    let mut rest = DVector::zeros(nh + c.nonholonomic.len());
+    let diff = |e: &Env, v: &str, h: f64, x: &[eomgen::expr::Expr]| {
+        let (mut up, mut down) = (e.clone(), e.clone());
+        up.set(v, e.get(v).unwrap() + h);
+        down.set(v, e.get(v).unwrap() - h);
+        (model_values(&up, x) - model_values(&down, x)) / (2.0 * h)
+    };
+    for (j, q) in m.coordinates.iter().enumerate() {
+        if nh > 0 {
+            a.view_mut((0, j), (nh, 1)).copy_from(&diff(env, q, 1e-6, &c.holonomic));
+        }
+        if !c.nonholonomic.is_empty() {
+            let col = diff(env, &Model::velocity(q), 0.5, &c.nonholonomic);
+            a.view_mut((nh, j), (col.len(), 1)).copy_from(&col);
+        }
+    }
+    if nh > 0 {
+        rest.rows_mut(0, nh).copy_from(&diff(env, &m.time, 1e-6, &c.holonomic));
+    }
+    if !c.nonholonomic.is_empty() {
+        let mut still = env.clone();
+        for q in &m.coordinates {
+            still.set(&Model::velocity(q), 0.0);
+        }
+        rest.rows_mut(nh, c.nonholonomic.len()).copy_from(&model_values(&still, &c.nonholonomic));
+    }
+    (a, rest)
+}
+
+/// A random state on the constraints: the independent coordinates near `q0` (or
+/// anywhere without holonomic constraints), the dependent ones by Newton with a
+/// difference Jacobian, the velocities q̇_d from A_d q̇_d = −(A_i q̇_i + a) with A by
+/// differences. `None` near a singular A_d or when Newton does not converge.
+fn random_consistent(m: &Model, r: &Reduced, q0: &[f64], rng: &mut Rng) -> Option<Env> {
+    let c = m.constraints.as_ref().unwrap();
+    let mut env = Env::defaults(m);
+    for (k, q) in m.coordinates.iter().enumerate() {
+        let centre = q0.get(k).copied().unwrap_or(0.0);
+        env.set(q, centre + rng.uniform(-0.4, 0.4));
+    }
+    for u in &m.inputs {
+        env.set(u, rng.uniform(-1.0, 1.0));
+    }
+    env.set(&m.time, rng.uniform(0.0, 1.0));
+    let hol: Vec<String> = r.dependent.iter().filter(|d| !d.ends_with("_dot")).cloned().collect();
+    for d in &hol {
+        let i = m.coordinates.iter().position(|q| q == d).unwrap();
+        env.set(d, q0[i]);
+    }
+    for _ in 0..60 {
+        let phi = model_values(&env, &c.holonomic);
+        if phi.norm() < 1e-14 {
+            break;
+        }
+        let mut jac = DMatrix::zeros(hol.len(), hol.len());
+        for (j, d) in hol.iter().enumerate() {
+            let (mut up, mut down) = (env.clone(), env.clone());
+            up.set(d, env.get(d).unwrap() + 1e-7);
+            down.set(d, env.get(d).unwrap() - 1e-7);
+            jac.set_column(j, &((model_values(&up, &c.holonomic) - model_values(&down, &c.holonomic)) / 2e-7));
+        }
+        let step = jac.lu().solve(&phi)?;
+        for (k, d) in hol.iter().enumerate() {
+            env.set(d, env.get(d).unwrap() - step[k]);
+        }
+    }
+    if model_values(&env, &c.holonomic).norm() > 1e-12 {
+        return None;
+    }
+    let (a, rest) = velocity_form(m, &env);
+    let a_d = DMatrix::from_fn(a.nrows(), r.dependent_index.len(), |i, j| a[(i, r.dependent_index[j])]);
+    let scale = a.iter().fold(1.0_f64, |s, x| s.max(x.abs()));
+    if a_d.determinant().abs() < 0.05 * scale.powi(a.nrows() as i32) {
+        return None;
+    }
+    let mut free = rest.clone();
+    for &i in &r.independent_index {
+        let v = rng.uniform(-1.5, 1.5);
+        env.set(&Model::velocity(&m.coordinates[i]), v);
+        free += a.column(i) * v;
+    }
+    let qd_d = a_d.lu().solve(&(-free))?;
+    for (k, &i) in r.dependent_index.iter().enumerate() {
+        env.set(&Model::velocity(&m.coordinates[i]), qd_d[k]);
+    }
+    Some(env)
+}
+
+/// The state moved along its motion by τ: q + q̇τ + q̈τ²/2, q̇ + q̈τ, t + τ.
+fn along(m: &Model, env: &Env, tau: f64) -> Env {
+    let mut e = env.clone();
+    for q in &m.coordinates {
+        let (v, a) = (env.get(&Model::velocity(q)).unwrap(), env.get(&Model::acceleration(q)).unwrap());
+        e.set(q, env.get(q).unwrap() + v * tau + a * tau * tau / 2.0);
+        e.set(&Model::velocity(q), v + a * tau);
+    }
+    e.set(&m.time, env.get(&m.time).unwrap() + tau);
+    e
+}
+
+fn check_constrained(m: &Model, q0: &[f64]) {
+    let d = derive(m.clone());
+    let r = reduced(&d);
+    let c = m.constraints.as_ref().unwrap();
+    let f = m.dof();
+    let s = &d.kinematics.symbols;
+    // The energy balance below takes E = T + V, for kinematics without explicit time.
+    let explicit_time = !cas::d(&d.energies.kinetic, &s.t).is_zero();
+    let dd: Vec<Atom> = s.qd.iter().map(|v| cas::d(&d.energies.dissipation, v)).collect();
+    let energy = &d.energies.kinetic + &d.energies.potential;
+    let mut rng = Rng::new(5);
+    let mut states = 0;
+    for _ in 0..40 {
+        if states == 3 {
+            break;
+        }
+        let Some(mut env) = random_consistent(m, r, q0, &mut rng) else { continue };
+        states += 1;
+        let (a, rest) = velocity_form(m, &env);
+        // T formed here: the independent columns of the identity, the dependent rows
+        // −A_d⁻¹ A_i; τ = −A_d⁻¹ a.
+        let a_d = DMatrix::from_fn(a.nrows(), r.dependent_index.len(), |i, j| a[(i, r.dependent_index[j])]);
+        let a_i = DMatrix::from_fn(a.nrows(), r.independent_index.len(), |i, j| a[(i, r.independent_index[j])]);
+        let lu = a_d.lu();
+        let (lower, tau_d) = (-lu.solve(&a_i).unwrap(), -lu.solve(&rest).unwrap());
+        let fi = r.independent_index.len();
+        let mut t = DMatrix::zeros(f, fi);
+        let mut tau = DVector::zeros(f);
+        for (col, &i) in r.independent_index.iter().enumerate() {
+            t[(i, col)] = 1.0;
+        }
+        for (k, &dep) in r.dependent_index.iter().enumerate() {
+            t.set_row(dep, &lower.row(k));
+            tau[dep] = tau_d[k];
+        }
+        let t_lib = num_m(&env, &r.t);
+        entries(&t_lib, &t, FD, "T = [I; −A_d⁻¹ A_i]");
+        entries_v(&num_v(&env, &r.tau), &tau, FD, "τ = −A_d⁻¹ a");
+        entries(&(&a * &t_lib), &DMatrix::zeros(a.nrows(), fi), FD, "Φ_q T = 0, Ψ_q̇ T = 0");
+        let mm = num_m(&env, &d.eom.mass_matrix);
+        entries(&num_m(&env, &r.mass_matrix), &(t.transpose() * &mm * &t), FD, "M_r = Tᵀ M T");
+        let q_full = num_v(&env, &d.eom.q);
+        entries_v(&num_v(&env, &r.q), &(t.transpose() * &q_full), FD, "Q_r = Tᵀ Q");
+        // The reduced motion: q̈_i, then q̈ = T q̈_i + Ṫ q̇_i + τ̇ (the library's bias).
+        let qdd_i = reduced_accelerations(&env, r);
+        let qdd = &t_lib * &qdd_i + num_v(&env, &r.bias);
+        for (k, q) in m.coordinates.iter().enumerate() {
+            env.set(&Model::acceleration(q), qdd[k]);
+        }
+        // The constraints at the acceleration level, along the motion.
+        let tau_s = 1e-3;
+        let (fwd, back) = (along(m, &env, tau_s), along(m, &env, -tau_s));
+        let phi_dd = (model_values(&fwd, &c.holonomic) + model_values(&back, &c.holonomic)
+            - 2.0 * model_values(&env, &c.holonomic))
+            / (tau_s * tau_s);
+        let psi_d = (model_values(&fwd, &c.nonholonomic) - model_values(&back, &c.nonholonomic)) / (2.0 * tau_s);
+        for (k, x) in phi_dd.iter().chain(psi_d.iter()).enumerate() {
+            common::assert_close(*x, 0.0, 1e-5, &format!("constraint {k} at the acceleration level"));
+        }
+        // λ, μ in the full equations, with A formed here.
+        let nu = num_v(&env, &r.forces);
+        let lhs = &mm * &qdd + num_v(&env, &d.eom.h) - &q_full;
+        entries_v(&lhs, &(a.transpose() * &nu), FD, "M q̈ + h − Q = Φ_qᵀ λ + Ψ_q̇ᵀ μ");
+        // The energy balance of the reduced motion.
+        if !explicit_time {
+            let qd = DVector::from_iterator(f, s.qd.iter().map(|v| env.get(v).unwrap()));
+            let power = qd.dot(&(&q_full - num_v(&env, &dd))) - nu.dot(&rest);
+            let de = (fwd.num(&energy) - back.num(&energy)) / (2.0 * tau_s);
+            common::assert_close(de, power, 1e-5, "d(T + V)/dt = q̇ᵀ(Q − ∂D/∂q̇) − νᵀ a");
+        }
+    }
+    assert!(states > 0, "no consistent state found");
+}

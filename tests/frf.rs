@@ -219,7 +219,10 @@ fn solve_per_frequency_equals_state_space_form() {
         let bc = b.map(|x| Complex::new(x, 0.0));
         let x = za.lu().solve(&bc).unwrap();
         let y = cm.map(|x| Complex::new(x, 0.0)) * x + p.d0.map(|x| Complex::new(x, 0.0));
-        assert!((h - &y).norm() <= 1e-10 * y.norm(), "f = {f}");
+        // Per entry (the suite's rule): |H_ij − y_ij| ≤ 1e-10 · max(1, |H_ij|, |y_ij|).
+        for (a, b) in h.iter().zip(y.iter()) {
+            assert!((a - b).norm() <= 1e-10 * 1f64.max(a.norm()).max(b.norm()), "f = {f}: {a} vs {b}");
+        }
     }
 }
 

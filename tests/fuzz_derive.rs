@@ -9,7 +9,8 @@
 //! Every case runs under a watchdog: a case that takes longer than
 //! `EOMGEN_FUZZ_TIMEOUT` seconds (default 60) ends the test binary with a failure that
 //! names the case. Failing cases are saved by proptest in
-//! `proptest-regressions/fuzz_derive.txt` (committed) and replayed first.
+//! `tests/fuzz_derive.proptest-regressions` (committed; proptest finds no `lib.rs` above
+//! `tests/` and keeps the file next to the source) and replayed first.
 //! `EOMGEN_FUZZ_DERIVE_CASES` sets the number of cases (default 48 models, 8 times as
 //! many expressions).
 mod common;

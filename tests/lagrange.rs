@@ -269,3 +269,67 @@ fn an_inconsistent_reference_point_is_an_error() {
         "model `cart_cuboid` is inconsistent:\n- `bodies[0].reference_point`: `position` is not `reference_point.position` + A_IK `offset` (components [0, 1, 2] differ)\n   hint: the offset is r_AS in body components; the centre of mass must be at r_A + A_IK r_AS"
     );
 }
+
+/// A cart of 1000 kg on a mount of stiffness 1e8 N/m carrying a pendulum of 0.1 g and
+/// 10 cm: h = (k x − m l sin φ φ̇², m g l sin φ) has a first entry about 1e11 times the
+/// second, so an error in h₂ that is 1e-13 of max|h| is a 10 % error of h₂. The
+/// comparison is per entry (`common::close`); one relative to the vector's largest
+/// entry would let it pass.
+const STIFF_MOUNT: &str = r#"{
+  "name": "stiff_mount", "coordinates": ["x", "phi"],
+  "parameters": {"M": 1000, "k": 100000000, "m": 0.0001, "l": 0.1, "g": 9.81},
+  "bodies": [{"name": "cart", "mass": "M", "position": ["x", "0", "0"]},
+             {"name": "bob", "mass": "m", "position": ["x + l*sin(phi)", "0", "-l*cos(phi)"]}],
+  "gravity": ["0", "0", "-g"], "potential": ["1/2*k*x^2"]
+}"#;
+
+#[test]
+fn small_entries_next_to_large_ones_are_compared_per_entry() {
+    let m = model(STIFF_MOUNT);
+    let (k, e, eom) = derive(&m);
+    let proj = lagrange::project(&m, &k, &e);
+    let book = lagrange_from_t(&k, &e);
+    let mut rng = Rng::new(21);
+    for _ in 0..20 {
+        let mut env = random_state(&m, &mut rng);
+        env.set("x", rng.uniform(0.5, 1.0));
+        let (phi, phid, xd) = (env.get("phi").unwrap(), env.get("phi_dot").unwrap(), env.get("x_dot").unwrap());
+        let h = vector(&env, &eom.h);
+        // The premise: h₂ is at least 1e10 below h₁ (so 1e-12 · max|h| exceeds |h₂| / 100).
+        assert!(h[0].abs() > 1e10 * h[1].abs(), "h = {h}");
+        // h by the notes' formula, and by the two other routes, per entry.
+        let (mm, l, g, kk) = (1e-4, 0.1, 9.81, 1e8);
+        let x = env.get("x").unwrap();
+        let closed = [kk * x - mm * l * phi.sin() * phid * phid, mm * g * l * phi.sin()];
+        for (what, other) in
+            [("Lagrange", &h), ("projection", &vector(&env, &proj.h)), ("textbook", &vector(&env, &book.h))]
+        {
+            for i in 0..2 {
+                assert_close(other[i], closed[i], 1e-12, &format!("{what} h[{i}] at x_dot = {xd}"));
+            }
+        }
+        let ml = mass_matrix(&env, &eom);
+        let mb = mass_matrix(&env, &book);
+        for (a, b) in ml.iter().zip(mb.iter()) {
+            assert_close(*a, *b, 1e-12, "M");
+        }
+    }
+}
+
+#[test]
+fn long_decimals_stay_exact_beyond_64_bits() {
+    // (0.123456789012 x)²/2 has the coefficient 123456789012²/(2·10²⁴), beyond 64 bits:
+    // it was converted to the symbol `undefined` (NaN, and "undefined" in the JSON);
+    // found by the random constrained mechanisms.
+    let m = model(
+        r#"{"name": "long", "coordinates": ["x"], "parameters": {"m": 1},
+        "bodies": [{"name": "b", "mass": "m", "position": ["x", "0", "0"]}],
+        "potential": ["1/2*(0.123456789012*x)^2"]}"#,
+    );
+    let (_, _, eom) = derive(&m);
+    let text = cas::to_expr(&eom.h[0]).to_string();
+    assert!(!text.contains("undefined"), "{text}");
+    let mut env = Env::defaults(&m);
+    env.set("x", 0.7);
+    assert_close(env.num(&eom.h[0]), 0.123456789012_f64.powi(2) * 0.7, 1e-15, "h");
+}

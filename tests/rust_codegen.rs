@@ -533,11 +533,12 @@ fn values_match_eval() {
             for (name, w) in want {
                 let g = &got[name];
                 assert_eq!(g.len(), w.len(), "{} {name}", doc.name);
-                let scale = w.iter().fold(0.0_f64, |a, x| a.max(x.abs()));
+                // Per entry, |a − b| ≤ tol · max(1, |a|, |b|) (as `common::close`), never
+                // relative to the vector's largest entry.
                 let tol = if name == "rhs" { 1e-10 } else { 1e-12 };
                 for (a, b) in g.iter().zip(&w) {
-                    let err = (a - b).abs() / scale.max(f64::MIN_POSITIVE);
-                    assert!((a - b).abs() <= tol * scale, "{} {name}: {g:?} vs {w:?}", doc.name);
+                    let err = (a - b).abs() / 1f64.max(a.abs()).max(b.abs());
+                    assert!(err <= tol, "{} {name}: {g:?} vs {w:?}", doc.name);
                     if err > worst.0 {
                         worst = (err, format!("{} {name}", doc.name));
                     }
@@ -545,7 +546,7 @@ fn values_match_eval() {
             }
         }
     }
-    eprintln!("values: worst relative difference {:.2e} ({})", worst.0, worst.1);
+    eprintln!("values: worst per-entry difference {:.2e} ({})", worst.0, worst.1);
 }
 
 #[test]
@@ -615,14 +616,14 @@ fn linear_matches_finite_differences() {
             eval(e, &env) == eval(e, &e2)
         });
         let residual: f64 = l.residual.iter().map(|e| eval(e, &env).abs()).fold(0.0, f64::max);
+        // The largest per-entry error |a − b| / max(1, |a|, |b|), not relative to max|A|.
         let diff = |a: &[f64], b: &[f64]| {
-            let scale = a.iter().fold(0.0_f64, |m, x| m.max(x.abs())).max(1e-300);
-            a.iter().zip(b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max) / scale
+            a.iter().zip(b).map(|(x, y)| (x - y).abs() / 1f64.max(x.abs()).max(y.abs())).fold(0.0, f64::max)
         };
         let da = diff(&r["a"], &r["a_fd"]);
         let db = if doc.inputs.is_empty() { 0.0 } else { diff(&r["b"], &r["b_fd"]) };
         eprintln!(
-            "linear {:>26}: max|A − A_fd|/max|A| = {da:.2e}, B: {db:.2e} (reference constant: {constant_reference}, residual {residual:.2e})",
+            "linear {:>26}: max per-entry |A − A_fd| = {da:.2e}, B: {db:.2e} (reference constant: {constant_reference}, residual {residual:.2e})",
             doc.name
         );
         // The Jacobian of rhs is A only about an equilibrium (zero residual) or for a

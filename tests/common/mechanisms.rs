@@ -329,3 +329,216 @@ pub fn mechanism(rng: &mut Rng, id: u64) -> String {
         reference_inputs.join(", ")
     )
 }
+
+/// The kinds of constrained mechanisms (`constrained`).
+pub const CONSTRAINED_KINDS: [&str; 7] = [
+    "point on a line",
+    "point on a circle",
+    "closed chain",
+    "velocity constraint",
+    "line and velocity",
+    "sleigh",
+    "rolling disc",
+];
+
+/// Runs `check` on `count` constrained mechanisms from `seed` (as `for_each`); `check`
+/// gets the model and its kind, an entry of `CONSTRAINED_KINDS`.
+pub fn for_each_constrained(seed: u64, count: u64, check: &mut dyn FnMut(&eomgen::model::Model, &str, &[f64])) {
+    let mut rng = Rng::new(seed);
+    for id in 0..count {
+        let (json, kind, q0) = constrained(&mut rng, id);
+        let m = eomgen::model::from_str(&json).unwrap_or_else(|e| panic!("seed {seed} case {id}: {e}\n{json}"));
+        let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| check(&m, kind, &q0)));
+        if let Err(e) = r {
+            eprintln!(
+                "random constrained mechanism failed: EOMGEN_SEED={seed}, case {id} of {count} ({kind}); the model:\n{json}"
+            );
+            std::panic::resume_unwind(e);
+        }
+    }
+}
+
+/// A random constrained mechanism as eomgen/1 JSON, its kind and a configuration q0 on
+/// its holonomic constraints (empty without them).
+///
+/// Holonomic: a planar chain in the x-z plane (an optional cart along x, then particles
+/// on rods and rigid rods, absolute or relative angles, springs, dampers, a force with
+/// an input at the tip) whose tip is held on a line through its position at a random
+/// configuration q0 (sometimes a line moving with time), on a circle through it, or
+/// pinned there (a closed chain: two constraints, the last two angles dependent).
+/// Nonholonomic: the chain with a random velocity constraint
+/// (c0 + cos q_a) q̇_d + c1 cos(q_b) q̇_b + c2 q̇_e (+ c3 sin(w t)), also together with a
+/// line; a Chaplygin sleigh (a body on a knife edge at a random offset from its
+/// centre); a rolling upright disc with random radius, mass and loads.
+pub fn constrained(rng: &mut Rng, id: u64) -> (String, &'static str, Vec<f64>) {
+    // Every kind in turn, so that a run of 7 or more has each.
+    let kind = CONSTRAINED_KINDS[id as usize % CONSTRAINED_KINDS.len()];
+    let (json, q0) = match kind {
+        "sleigh" => (sleigh(rng, id), vec![]),
+        "rolling disc" => (rolling_disc(rng, id), vec![]),
+        _ => chain_with_constraints(rng, id, kind),
+    };
+    (json, kind, q0)
+}
+
+fn sleigh(rng: &mut Rng, id: u64) -> String {
+    let (m, b, j) = (val(rng, 0.5, 2.0), val(rng, -0.5, 0.5), val(rng, 0.1, 0.5));
+    let (c, k) = (if pick(rng, 0.5) { val(rng, 0.0, 0.5) } else { 0.0 }, val(rng, 0.0, 2.0));
+    format!(
+        r#"{{"name": "sleigh_{id}", "coordinates": ["x", "y", "th"], "parameters": {{"m": {m}, "b": {b}, "J": {j}, "c": {c}, "k": {k}}},
+        "inputs": ["F", "Mz"], "frames": {{"K": {{"rotation": [["z", "th"]]}}}},
+        "bodies": [{{"name": "body", "mass": "m", "position": ["x + b*cos(th)", "y + b*sin(th)", "0"], "frame": "K",
+          "inertia": [["J/2", "0", "0"], ["0", "J/2", "0"], ["0", "0", "J"]]}}],
+        "potential": ["1/2*k*th^2"], "dissipation": ["1/2*c*th_dot^2"],
+        "forces": [{{"force": ["F*cos(th)", "F*sin(th)", "0"], "point": ["x", "y", "0"]}}],
+        "moments": [{{"moment": ["0", "0", "Mz"], "body": "body", "components": "body"}}],
+        "constraints": {{"nonholonomic": ["-sin(th)*x_dot + cos(th)*y_dot"], "dependent": ["y_dot"]}}}}"#
+    )
+}
+
+fn rolling_disc(rng: &mut Rng, id: u64) -> String {
+    let (m, r, k) = (val(rng, 0.5, 3.0), val(rng, 0.1, 0.6), val(rng, 0.0, 2.0));
+    format!(
+        r#"{{"name": "disc_{id}", "coordinates": ["x", "y", "beta", "gamma"], "parameters": {{"m": {m}, "R": {r}, "k": {k}, "g": 9.81}},
+        "inputs": ["Mb", "Mg"], "frames": {{"W": {{"rotation": [["z", "gamma"], ["y", "-beta"]]}}}},
+        "bodies": [{{"name": "disc", "mass": "m", "position": ["x", "y", "R"], "frame": "W",
+          "inertia": {{"disc": {{"radius": "R", "axis": "y"}}}}}}],
+        "gravity": ["0", "0", "-g"], "potential": ["1/2*k*gamma^2"],
+        "moments": [{{"moment": ["0", "Mb", "0"], "body": "disc", "components": "body"}}, {{"moment": ["0", "0", "Mg"], "body": "disc", "components": "inertial"}}],
+        "constraints": {{"nonholonomic": ["x_dot + R*beta_dot*cos(gamma)", "y_dot + R*beta_dot*sin(gamma)"], "dependent": ["x_dot", "y_dot"]}}}}"#
+    )
+}
+
+fn chain_with_constraints(rng: &mut Rng, id: u64, kind: &str) -> (String, Vec<f64>) {
+    let min = if matches!(kind, "closed chain" | "line and velocity") { 3 } else { 2 };
+    let f = min + (rng.uniform(0.0, 2.0) as usize).min(1);
+    let mut coords: Vec<String> = Vec::new();
+    let mut params = vec![("g".to_string(), val(rng, 0.0, 10.0))];
+    let (mut bodies, mut frames, mut potential, mut dissipation) = (vec![], vec![], vec![], vec![]);
+    // The joint, as text and at the configuration q0 (numbers, for the constants).
+    let (mut jx, mut jz) = ("0".to_string(), "0".to_string());
+    let (mut x0, mut z0) = (0.0_f64, 0.0_f64);
+    let mut q0: Vec<f64> = Vec::new();
+    // The absolute angle of the previous link, as text and at q0.
+    let mut prev: Option<(String, f64)> = None;
+    let damped = pick(rng, 0.5);
+    let cart = pick(rng, 0.3);
+    for i in 1..=f {
+        let q = format!("q{i}");
+        coords.push(q.clone());
+        let (m, l) = (format!("m{i}"), format!("l{i}"));
+        let (mv, lv) = (val(rng, 0.5, 2.0), val(rng, 0.3, 1.2));
+        params.push((m.clone(), mv));
+        params.push((l.clone(), lv));
+        params.push((format!("k{i}"), val(rng, 0.0, 3.0)));
+        potential.push(format!(r#""1/2*k{i}*{q}^2""#));
+        if damped {
+            params.push((format!("c{i}"), val(rng, 0.0, 0.5)));
+            dissipation.push(format!(r#""1/2*c{i}*{q}_dot^2""#));
+        }
+        let qv = val(rng, -1.2, 1.2);
+        q0.push(qv);
+        if i == 1 && cart {
+            bodies.push(format!(r#"{{"name": "b{i}", "mass": "{m}", "position": ["{q}", "0", "0"]}}"#));
+            jx = q.clone();
+            x0 = qv;
+            continue;
+        }
+        let (angle, av) = match &prev {
+            Some((p, pv)) if pick(rng, 0.5) => (format!("({p} + {q})"), pv + qv),
+            _ => (q.clone(), qv),
+        };
+        let rod = pick(rng, 0.5);
+        if rod {
+            frames.push(format!(r#""K{i}": {{"rotation": [["y", "-{angle}"]]}}"#));
+            bodies.push(format!(
+                r#"{{"name": "b{i}", "mass": "{m}", "position": ["{jx} + {l}/2*sin({angle})", "0", "{jz} - {l}/2*cos({angle})"], "frame": "K{i}", "inertia": {{"cuboid": {{"x": "{l}/5", "y": "{l}/4", "z": "{l}"}}}}}}"#
+            ));
+        }
+        jx = format!("{jx} + {l}*sin({angle})");
+        jz = format!("{jz} - {l}*cos({angle})");
+        x0 += lv * av.sin();
+        z0 -= lv * av.cos();
+        if !rod {
+            bodies.push(format!(r#"{{"name": "b{i}", "mass": "{m}", "position": ["{jx}", "0", "{jz}"]}}"#));
+        }
+        prev = Some((angle, av));
+    }
+    let (xt, zt) = (format!("({jx})"), format!("({jz})"));
+    let mut holonomic: Vec<String> = Vec::new();
+    let mut nonholonomic: Vec<String> = Vec::new();
+    let mut dependent: Vec<String> = Vec::new();
+    let mut rheonomic = String::new();
+    if matches!(kind, "point on a line" | "line and velocity") {
+        let a = rng.uniform(0.0, std::f64::consts::PI);
+        let (nx, nz) = (a.cos(), a.sin());
+        if pick(rng, 0.5) {
+            params.push(("a0".into(), val(rng, 0.05, 0.2)));
+            params.push(("w0".into(), val(rng, 0.5, 2.0)));
+            rheonomic = " - a0*sin(w0*t)".into();
+        }
+        // The constants are parameters (full precision, and no long decimals in the
+        // algebra).
+        params.extend([("nx".into(), nx), ("nz".into(), nz), ("d0".into(), nx * x0 + nz * z0)]);
+        holonomic.push(format!("nx*{xt} + nz*{zt} - d0{rheonomic}"));
+        dependent.push(format!("q{f}"));
+    }
+    if kind == "point on a circle" {
+        let (dx, dz) = (val(rng, -0.8, 0.8), val(rng, -0.8, 0.8));
+        params.extend([("cx".into(), x0 + dx), ("cz".into(), z0 + dz), ("R".into(), dx.hypot(dz))]);
+        holonomic.push(format!("({xt} - cx)^2 + ({zt} - cz)^2 - R^2"));
+        dependent.push(format!("q{f}"));
+    }
+    if kind == "closed chain" {
+        params.extend([("px".into(), x0), ("pz".into(), z0)]);
+        holonomic.push(format!("{xt} - px"));
+        holonomic.push(format!("{zt} - pz"));
+        dependent.push(format!("q{}", f - 1));
+        dependent.push(format!("q{f}"));
+    }
+    if matches!(kind, "velocity constraint" | "line and velocity") {
+        // The dependent velocity: of a coordinate not yet dependent.
+        let free: Vec<usize> = (1..=f).filter(|k| !dependent.contains(&format!("q{k}"))).collect();
+        let d = free[(rng.uniform(0.0, free.len() as f64) as usize).min(free.len() - 1)];
+        let pick_q = |rng: &mut Rng| 1 + (rng.uniform(0.0, f as f64) as usize).min(f - 1);
+        let (a, b, e) = (pick_q(rng), pick_q(rng), pick_q(rng));
+        let mut psi = format!(
+            "({} + cos(q{a}))*q{d}_dot + {}*cos(q{b})*q{b}_dot + {}*q{e}_dot",
+            val(rng, 1.5, 2.5),
+            val(rng, -1.0, 1.0),
+            val(rng, -1.0, 1.0)
+        );
+        if pick(rng, 0.5) {
+            psi += &format!(" + {}*sin({}*t)", val(rng, -0.5, 0.5), val(rng, 0.5, 2.0));
+        }
+        nonholonomic.push(psi);
+        dependent.push(format!("q{d}_dot"));
+    }
+    let inputs = if pick(rng, 0.5) { r#""u1""# } else { "" };
+    let force = if inputs.is_empty() {
+        String::new()
+    } else {
+        format!(
+            r#"{{"force": ["{}*u1", "0", "{}"], "point": ["{jx}", "0", "{jz}"]}}"#,
+            val(rng, -1.0, 1.0),
+            val(rng, -1.0, 1.0)
+        )
+    };
+    let quoted = |v: &[String]| v.iter().map(|s| format!(r#""{s}""#)).collect::<Vec<_>>().join(", ");
+    let p: Vec<String> = params.iter().map(|(n, v)| format!(r#""{n}": {v}"#)).collect();
+    let json = format!(
+        r#"{{"name": "constrained_{id}", "coordinates": [{}], "parameters": {{{}}}, "inputs": [{inputs}],
+        "frames": {{{}}}, "bodies": [{}], "gravity": ["0", "0", "-g"], "potential": [{}], "dissipation": [{}], "forces": [{force}],
+        "constraints": {{"holonomic": [{}], "nonholonomic": [{}], "dependent": [{}]}}}}"#,
+        quoted(&coords),
+        p.join(", "),
+        frames.join(", "),
+        bodies.join(", "),
+        potential.join(", "),
+        dissipation.join(", "),
+        quoted(&holonomic),
+        quoted(&nonholonomic),
+        quoted(&dependent)
+    );
+    (json, q0)
+}
