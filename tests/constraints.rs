@@ -541,21 +541,46 @@ fn check_constrained(m: &Model, q0: &[f64]) {
         entries(&num_m(&env, &r.mass_matrix), &(t.transpose() * &mm * &t), FD, "M_r = Tᵀ M T");
         let q_full = num_v(&env, &d.eom.q);
         entries_v(&num_v(&env, &r.q), &(t.transpose() * &q_full), FD, "Q_r = Tᵀ Q");
+        // Ṫ q̇_i + τ̇ against central differences of T q̇_i + τ along q̇ (q̈ does not
+        // enter: T and τ depend on q and t only).
+        let qd_i = DVector::from_iterator(fi, r.independent_index.iter().map(|&i| env.get(&s.qd[i]).unwrap()));
+        let moved = |tau_s: f64| {
+            let mut e = env.clone();
+            for (q, v) in s.q.iter().zip(&s.qd) {
+                e.set(q, env.get(q).unwrap() + env.get(v).unwrap() * tau_s);
+            }
+            e.set(&m.time, env.get(&m.time).unwrap() + tau_s);
+            num_m(&e, &r.t) * &qd_i + num_v(&e, &r.tau)
+        };
+        let bias_fd = (moved(1e-5) - moved(-1e-5)) / 2e-5;
+        entries_v(&num_v(&env, &r.bias), &bias_fd, FD, "Ṫ q̇_i + τ̇ = d(T q̇_i + τ)/dt");
         // The reduced motion: q̈_i, then q̈ = T q̈_i + Ṫ q̇_i + τ̇ (the library's bias).
         let qdd_i = reduced_accelerations(&env, r);
         let qdd = &t_lib * &qdd_i + num_v(&env, &r.bias);
         for (k, q) in m.coordinates.iter().enumerate() {
             env.set(&Model::acceleration(q), qdd[k]);
         }
-        // The constraints at the acceleration level, along the motion.
-        let tau_s = 1e-3;
-        let (fwd, back) = (along(m, &env, tau_s), along(m, &env, -tau_s));
-        let phi_dd = (model_values(&fwd, &c.holonomic) + model_values(&back, &c.holonomic)
-            - 2.0 * model_values(&env, &c.holonomic))
-            / (tau_s * tau_s);
-        let psi_d = (model_values(&fwd, &c.nonholonomic) - model_values(&back, &c.nonholonomic)) / (2.0 * tau_s);
+        // The constraints at the acceleration level, along the motion, by fourth-order
+        // stencils (q̈ can be large where a constraint turns the motion).
+        let stencils = |tau_s: f64| {
+            let at = |k: f64| along(m, &env, k * tau_s);
+            let (f2, f1, b1, b2) = (at(2.0), at(1.0), at(-1.0), at(-2.0));
+            let d1 = move |x: &dyn Fn(&Env) -> DVector<f64>| {
+                (-x(&f2) + 8.0 * x(&f1) - 8.0 * x(&b1) + x(&b2)) / (12.0 * tau_s)
+            };
+            let (f2, f1, b1, b2) = (at(2.0), at(1.0), at(-1.0), at(-2.0));
+            let e0 = env.clone();
+            let d2 = move |x: &dyn Fn(&Env) -> DVector<f64>| {
+                (-x(&f2) + 16.0 * x(&f1) - 30.0 * x(&e0) + 16.0 * x(&b1) - x(&b2)) / (12.0 * tau_s * tau_s)
+            };
+            (d1, d2)
+        };
+        let (d1, _) = stencils(1e-4);
+        let (_, d2) = stencils(3e-4);
+        let phi_dd = d2(&|e| model_values(e, &c.holonomic));
+        let psi_d = d1(&|e| model_values(e, &c.nonholonomic));
         for (k, x) in phi_dd.iter().chain(psi_d.iter()).enumerate() {
-            common::assert_close(*x, 0.0, 1e-5, &format!("constraint {k} at the acceleration level"));
+            common::assert_close(*x, 0.0, 1e-6, &format!("constraint {k} at the acceleration level"));
         }
         // λ, μ in the full equations, with A formed here.
         let nu = num_v(&env, &r.forces);
@@ -565,8 +590,8 @@ fn check_constrained(m: &Model, q0: &[f64]) {
         if !explicit_time {
             let qd = DVector::from_iterator(f, s.qd.iter().map(|v| env.get(v).unwrap()));
             let power = qd.dot(&(&q_full - num_v(&env, &dd))) - nu.dot(&rest);
-            let de = (fwd.num(&energy) - back.num(&energy)) / (2.0 * tau_s);
-            common::assert_close(de, power, 1e-5, "d(T + V)/dt = q̇ᵀ(Q − ∂D/∂q̇) − νᵀ a");
+            let de = d1(&|e| DVector::from_element(1, e.num(&energy)))[0];
+            common::assert_close(de, power, 1e-6, "d(T + V)/dt = q̇ᵀ(Q − ∂D/∂q̇) − νᵀ a");
         }
     }
     assert!(states > 0, "no consistent state found");

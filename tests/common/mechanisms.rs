@@ -410,8 +410,14 @@ fn rolling_disc(rng: &mut Rng, id: u64) -> String {
 }
 
 fn chain_with_constraints(rng: &mut Rng, id: u64, kind: &str) -> (String, Vec<f64>) {
-    let min = if matches!(kind, "closed chain" | "line and velocity") { 3 } else { 2 };
-    let f = min + (rng.uniform(0.0, 2.0) as usize).min(1);
+    // Sizes that keep the symbolic inverse of A_d cheap (a circle on three links, or a
+    // line and a velocity constraint that couple in A_d, take seconds each).
+    let f = match kind {
+        "closed chain" => 3 + (rng.uniform(0.0, 2.0) as usize).min(1),
+        "line and velocity" => 3,
+        "point on a circle" => 2,
+        _ => 2 + (rng.uniform(0.0, 2.0) as usize).min(1),
+    };
     let mut coords: Vec<String> = Vec::new();
     let mut params = vec![("g".to_string(), val(rng, 0.0, 10.0))];
     let (mut bodies, mut frames, mut potential, mut dissipation) = (vec![], vec![], vec![], vec![]);
@@ -500,14 +506,18 @@ fn chain_with_constraints(rng: &mut Rng, id: u64, kind: &str) -> (String, Vec<f6
         // The dependent velocity: of a coordinate not yet dependent.
         let free: Vec<usize> = (1..=f).filter(|k| !dependent.contains(&format!("q{k}"))).collect();
         let d = free[(rng.uniform(0.0, free.len() as f64) as usize).min(free.len() - 1)];
-        let pick_q = |rng: &mut Rng| 1 + (rng.uniform(0.0, f as f64) as usize).min(f - 1);
+        // With a line too, the velocity constraint leaves q_f out (A_d triangular) and
+        // has a constant coefficient of q̇_d.
+        let others: Vec<usize> = if dependent.is_empty() { (1..=f).collect() } else { (1..f).collect() };
+        let pick_q = |rng: &mut Rng| others[(rng.uniform(0.0, others.len() as f64) as usize).min(others.len() - 1)];
         let (a, b, e) = (pick_q(rng), pick_q(rng), pick_q(rng));
-        let mut psi = format!(
-            "({} + cos(q{a}))*q{d}_dot + {}*cos(q{b})*q{b}_dot + {}*q{e}_dot",
-            val(rng, 1.5, 2.5),
-            val(rng, -1.0, 1.0),
-            val(rng, -1.0, 1.0)
-        );
+        let lead = if dependent.is_empty() {
+            format!("({} + cos(q{a}))", val(rng, 1.5, 2.5))
+        } else {
+            format!("{}", val(rng, 1.5, 2.5))
+        };
+        let mut psi =
+            format!("{lead}*q{d}_dot + {}*cos(q{b})*q{b}_dot + {}*q{e}_dot", val(rng, -1.0, 1.0), val(rng, -1.0, 1.0));
         if pick(rng, 0.5) {
             psi += &format!(" + {}*sin({}*t)", val(rng, -0.5, 0.5), val(rng, 0.5, 2.0));
         }
