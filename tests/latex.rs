@@ -9,6 +9,10 @@ use eomgen::emit::ir::Doc;
 use eomgen::emit::latex::{latex, LatexOptions};
 use eomgen::expr::Func;
 
+mod common;
+
+use common::latex_eval;
+
 fn models_dir() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/models")
 }
@@ -306,4 +310,193 @@ fn adversarial_doc_compiles() {
     let log = pdflatex(&out_dir(), "adversarial", &tex);
     check_log("adversarial", &log);
     assert!(!log.contains("Overfull \\hbox"), "a line too long");
+}
+
+/// The LaTeX spelling of every name of `doc` (the model's overrides, accents on the
+/// overridden base names, else the default rule), with the values of `env`.
+fn spellings(doc: &Doc, env: &std::collections::BTreeMap<String, f64>) -> latex_eval::Symbols {
+    let find = |n: &str| doc.latex_names.iter().find(|(k, _)| k == n).map(|(_, v)| v.clone());
+    let spell = |n: &str| {
+        find(n)
+            .or_else(|| {
+                [("_ddot", "\\ddot"), ("_dot", "\\dot")].iter().find_map(|(suffix, accent)| {
+                    let base = n.strip_suffix(suffix).filter(|b| !b.is_empty())?;
+                    find(base).map(|t| format!("{accent}{{{t}}}"))
+                })
+            })
+            .unwrap_or_else(|| eomgen::emit::latex_expr::latex_symbol(n))
+    };
+    let mut out = latex_eval::Symbols::new();
+    for (n, v) in env {
+        let s = spell(n);
+        assert!(out.insert(s.clone(), *v).is_none(), "{}: two names are spelled `{s}`", doc.name);
+    }
+    out
+}
+
+/// The matrix `lhs` (rows × cols) as the document writes it: a `bmatrix`, `\mathbf{0}`,
+/// `\mathbf{I}`, or entry by entry (`M_{12} &= …`, symmetric where it says so, zeros
+/// not listed).
+fn read_matrix(
+    eqs: &[(String, String)],
+    lhs: &str,
+    entry: &str,
+    rows: usize,
+    cols: usize,
+    sy: &latex_eval::Symbols,
+) -> Vec<Vec<f64>> {
+    let mut out = vec![vec![0.0; cols]; rows];
+    let at = eqs.iter().position(|(l, r)| l == lhs || r.contains(&format!("{lhs} = ")));
+    let Some(at) = at else { panic!("no equation for `{lhs}`") };
+    let (l, rhs) = &eqs[at];
+    if l != lhs || rhs == "\\mathbf{0}" {
+        assert!(rhs.ends_with("\\mathbf{0}"), "`{lhs}`: {rhs}");
+        return out;
+    }
+    if rhs == "\\mathbf{I}" {
+        (0..rows).for_each(|i| out[i][i] = 1.0);
+        return out;
+    }
+    if let Some(cells) = latex_eval::bmatrix(rhs).filter(|c| !c[0][0].contains(&format!("{entry}_{{i"))) {
+        assert_eq!((cells.len(), cells[0].len()), (rows, cols), "`{lhs}`: {rhs}");
+        for (i, row) in cells.iter().enumerate() {
+            for (j, c) in row.iter().enumerate() {
+                out[i][j] = latex_eval::eval(c, sy).unwrap_or_else(|e| panic!("`{lhs}`: {e}"));
+            }
+        }
+        return out;
+    }
+    let symmetric = rhs.contains("symmetric");
+    let big = rows.max(cols) > 9;
+    for (l, r) in &eqs[at + 1..] {
+        let Some(index) = l.strip_prefix(&format!("{entry}_{{")).and_then(|x| x.strip_suffix('}')) else { break };
+        let (i, j) = if cols == 1 {
+            (index.parse::<usize>().unwrap() - 1, 0)
+        } else if big {
+            let (a, b) = index.split_once(',').unwrap();
+            (a.parse::<usize>().unwrap() - 1, b.parse::<usize>().unwrap() - 1)
+        } else {
+            let b = index.as_bytes();
+            ((b[0] - b'1') as usize, (b[1] - b'1') as usize)
+        };
+        let v = latex_eval::eval(r, sy).unwrap_or_else(|e| panic!("`{l}`: {e}"));
+        out[i][j] = v;
+        if symmetric {
+            out[j][i] = v;
+        }
+    }
+    out
+}
+
+/// Issue 13: on every example, a spatial chain on named intermediates and 12 random
+/// mechanisms (`common::mechanisms`, seed from `EOMGEN_SEED`), the JSON
+/// and LaTeX outputs of one derivation, read back by independent readers (the model
+/// parser; `common::latex_eval`), agree with the derived values at random states and
+/// randomised parameters: T, V, D, M, h and Q (1e-11 per entry). The generated Rust of
+/// the same derivations is compared with the same values in
+/// `rust_codegen::values_match_eval`.
+#[test]
+fn json_and_latex_outputs_equal_the_derivation() {
+    let mut models: Vec<(String, eomgen::model::Model)> = common::examples();
+    let chain = eomgen::model::from_str(&eomgen::generators::spatial_chain(2)).unwrap();
+    models.push(("spatial_chain_2".into(), chain));
+    // Random mechanisms: relative joints (`sin(q1 + q2)`), parent frames, forces,
+    // inputs: the trees the examples never make.
+    let mut rng = common::Rng::new(common::mechanisms::seed(13));
+    for id in 0..12 {
+        let m = eomgen::model::from_str(&common::mechanisms::mechanism(&mut rng, id)).unwrap();
+        models.push((format!("random_{id}"), m));
+    }
+    let mut rng = common::Rng::new(13);
+    let mut checked = 0;
+    for (name, m) in models {
+        let form = if name.starts_with("spatial") {
+            eomgen::intermediates::Form::Intermediates
+        } else {
+            eomgen::intermediates::Form::Auto
+        };
+        let d = eomgen::derive(m.clone(), &eomgen::Options { form, ..Default::default() }).unwrap();
+        let doc = eomgen::emit::ir::doc(&d);
+        let json = eomgen::emit::json::document(&d);
+        let tex = latex(&doc, &LatexOptions::default());
+        let eqs = latex_eval::equations(&tex);
+        let f = doc.coordinates.len();
+        for _ in 0..3 {
+            let mut env = common::random_state(&m, &mut rng);
+            common::random_parameters(&m, &mut env, &mut rng);
+            for u in &m.inputs {
+                env.set(u, rng.uniform(-1.0, 1.0));
+            }
+            // The intermediates, in order, from the JSON definitions.
+            let mut values = env.0.clone();
+            let read = |text: &str, values: &std::collections::BTreeMap<String, f64>| -> f64 {
+                let e = eomgen::parser::parse(text).unwrap_or_else(|err| panic!("{name}: `{text}`: {err:?}"));
+                e.eval(&|s| values.get(s).copied()).unwrap_or_else(|err| panic!("{name}: `{text}`: {err}"))
+            };
+            if let Some(defs) = json.get("intermediates").and_then(|v| v.as_object()) {
+                for (k, v) in defs {
+                    let x = read(v.as_str().unwrap(), &values);
+                    values.insert(k.clone(), x);
+                }
+            }
+            // The LaTeX "where" block, read on its own.
+            let mut tex_values = env.0.clone();
+            for (k, _) in &doc.intermediates {
+                let spelled = spellings(&doc, &tex_values);
+                let lhs = spellings(&doc, &[(k.clone(), 0.0)].into_iter().collect()).into_keys().next().unwrap();
+                let (_, rhs) =
+                    eqs.iter().find(|(l, _)| *l == lhs).unwrap_or_else(|| panic!("{name}: no definition of `{lhs}`"));
+                let x = latex_eval::eval(rhs, &spelled).unwrap_or_else(|e| panic!("{name}: {e}"));
+                tex_values.insert(k.clone(), x);
+            }
+            let sy = spellings(&doc, &tex_values);
+            // The derived values: the derivation's own intermediates, in order.
+            let mut menv = env.clone();
+            for (k, a) in &d.intermediates {
+                let x = menv.num(a);
+                menv.set(k, x);
+            }
+            let mut compare = |what: &str, derived: f64, from_json: f64, from_tex: f64| {
+                for (route, v) in [("JSON", from_json), ("LaTeX", from_tex)] {
+                    assert!(common::close(v, derived, 1e-11), "{name} {what}: {route} {v} vs derived {derived}");
+                }
+                checked += 1;
+            };
+            let scalar = |lhs: &str| {
+                let (_, r) = eqs.iter().find(|(l, _)| l == lhs).unwrap();
+                latex_eval::eval(r, &sy).unwrap_or_else(|e| panic!("{name} {lhs}: {e}"))
+            };
+            let energy = &json["energy"];
+            for (key, lhs, a) in [
+                ("kinetic", "E_{\\mathrm{kin}}", &d.energies.kinetic),
+                ("potential", "E_{\\mathrm{pot}}", &d.energies.potential),
+                ("dissipation", "D", &d.energies.dissipation),
+            ] {
+                compare(key, menv.num(a), read(energy[key].as_str().unwrap(), &values), scalar(lhs));
+            }
+            let mm = read_matrix(&eqs, "\\mathbf{M}(\\mathbf{q})", "M", f, f, &sy);
+            let h_lhs = format!(
+                "\\mathbf{{h}}(\\mathbf{{q}}, \\dot{{\\mathbf{{q}}}}, {})",
+                eomgen::emit::latex_expr::latex_symbol(&doc.time)
+            );
+            let h = read_matrix(&eqs, &h_lhs, "h", f, 1, &sy);
+            let q = read_matrix(&eqs, "\\mathbf{Q}", "Q", f, 1, &sy);
+            let eom = &json["eom"];
+            for i in 0..f {
+                for j in 0..f {
+                    let js = read(eom["mass_matrix"][i][j].as_str().unwrap(), &values);
+                    compare(&format!("M[{i}][{j}]"), menv.num(&d.eom.mass_matrix[i][j]), js, mm[i][j]);
+                }
+                compare(
+                    &format!("h[{i}]"),
+                    menv.num(&d.eom.h[i]),
+                    read(eom["h"][i].as_str().unwrap(), &values),
+                    h[i][0],
+                );
+                let js = read(eom["generalized_forces"][i].as_str().unwrap(), &values);
+                compare(&format!("Q[{i}]"), menv.num(&d.eom.q[i]), js, q[i][0]);
+            }
+        }
+    }
+    assert!(checked > 400, "{checked} values compared");
 }

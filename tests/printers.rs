@@ -4,7 +4,9 @@
 //! - JSON (model syntax): printed, parsed back with the model parser, and compared with
 //!   the tree's own value at random points (relative 1e-12);
 //! - Rust: every printed tree goes into one generated program, compiled once with
-//!   `rustc -D warnings` and run; its values are compared with the tree's own.
+//!   `rustc -D warnings` and run; its values are compared with the tree's own;
+//! - LaTeX: printed, read back by the independent evaluator `common::latex_eval`, and
+//!   compared with the tree's own value (1e-12).
 //!
 //! The trees contain what the derivation makes and what broke the printers before:
 //! `Mul(-1, Add)`, nested negations, fractions of sums, powers of negative bases,
@@ -15,12 +17,15 @@ use std::process::Command;
 
 use eomgen::cas;
 use eomgen::emit::json_expr;
+use eomgen::emit::latex_expr::{latex, latex_symbol};
 use eomgen::emit::rust_expr::{rust, rust_ident};
 use eomgen::expr::{Expr, Func};
 use eomgen::parser;
 use proptest::prelude::*;
 use proptest::strategy::ValueTree;
 use proptest::test_runner::{Config, RngAlgorithm, RngSeed, TestRng, TestRunner};
+
+mod common;
 
 const SYMBOLS: [&str; 4] = ["a", "b", "phi1", "x_dot"];
 
@@ -245,4 +250,41 @@ fn rust_printer_agrees_with_evaluation_on_random_trees() {
         assert!(agree(want, g), "{}\n= {g}, the tree gives {want}", rust(e, &rust_ident));
     }
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+fn check_latex(e: &Expr) -> Result<(), TestCaseError> {
+    let text = latex(e, &|_| None);
+    for seed in 0..4 {
+        let env = point(seed);
+        if !comparable(e, &env) {
+            continue;
+        }
+        let symbols: common::latex_eval::Symbols = SYMBOLS.iter().map(|s| (latex_symbol(s), env(s).unwrap())).collect();
+        let got = common::latex_eval::eval(&text, &symbols)
+            .map_err(|err| TestCaseError::fail(format!("{e:?}\nprinted `{text}`: {err}")))?;
+        let want = e.eval(&env).unwrap();
+        prop_assert!(agree(want, got), "{e:?}\nprinted `{text}`: {want} vs {got}");
+    }
+    Ok(())
+}
+
+proptest! {
+    #![proptest_config(Config { cases: 400, failure_persistence: None, rng_seed: RngSeed::Fixed(13), ..Config::default() })]
+
+    /// The LaTeX printer on raw trees: what it writes reads back to the tree's value.
+    #[test]
+    fn latex_printer_reads_back_raw_trees(e in tree()) {
+        check_latex(&e)?;
+    }
+}
+
+proptest! {
+    #![proptest_config(Config { cases: 150, failure_persistence: None, rng_seed: RngSeed::Fixed(13), ..Config::default() })]
+
+    /// The LaTeX printer on trees in the computer algebra's normal form.
+    #[test]
+    fn latex_printer_reads_back_normalised_trees(e in tree()) {
+        prop_assume!(!exp_of_log(&e));
+        check_latex(&cas::to_expr(&cas::to_atom(&e)))?;
+    }
 }

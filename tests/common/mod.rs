@@ -1,6 +1,7 @@
 //! Test support: example models, deterministic random states, numeric comparison.
 #![allow(dead_code)]
 
+pub mod latex_eval;
 pub mod mechanisms;
 
 use std::path::PathBuf;
