@@ -50,7 +50,7 @@ fn arm(n: usize) {
     for (label, fast) in [("as derived", false), ("with angle sums expanded (as in rhs)", true)] {
         let mut roots: Vec<Expr> = doc.mass_matrix.iter().flatten().chain(doc.h.iter()).cloned().collect();
         if fast {
-            roots = roots.iter().map(eomgen::emit::rust_trig::expand_angle_sums).collect();
+            roots = roots.iter().map(eomgen::emit::rust::trig::expand_angle_sums).collect();
         }
         let index: std::collections::HashMap<&str, usize> =
             doc.intermediates.iter().enumerate().map(|(i, (n, _))| (n.as_str(), i)).collect();
@@ -97,7 +97,7 @@ fn main() {
         let shared = eomgen::emit::rust::cse(&roots, &|i| format!("x{i}"));
         let after: usize = shared.defs.iter().chain(&shared.roots).map(ops).sum();
         // As `rhs` computes them: sines and cosines of angle differences expanded.
-        let fast: Vec<Expr> = roots.iter().map(eomgen::emit::rust_trig::expand_angle_sums).collect();
+        let fast: Vec<Expr> = roots.iter().map(eomgen::emit::rust::trig::expand_angle_sums).collect();
         let shared_fast = eomgen::emit::rust::cse(&fast, &|i| format!("x{i}"));
         let after_fast: usize = shared_fast.defs.iter().chain(&shared_fast.roots).map(ops).sum();
         let calls = |es: &[Expr]| es.iter().map(trig_calls).sum::<usize>();

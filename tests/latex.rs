@@ -324,7 +324,7 @@ fn spellings(doc: &Doc, env: &std::collections::BTreeMap<String, f64>) -> latex_
                     find(base).map(|t| format!("{accent}{{{t}}}"))
                 })
             })
-            .unwrap_or_else(|| eomgen::emit::latex_expr::latex_symbol(n))
+            .unwrap_or_else(|| eomgen::emit::latex::expr::latex_symbol(n))
     };
     let mut out = latex_eval::Symbols::new();
     for (n, v) in env {
@@ -477,7 +477,7 @@ fn json_and_latex_outputs_equal_the_derivation() {
             let mm = read_matrix(&eqs, "\\mathbf{M}(\\mathbf{q})", "M", f, f, &sy);
             let h_lhs = format!(
                 "\\mathbf{{h}}(\\mathbf{{q}}, \\dot{{\\mathbf{{q}}}}, {})",
-                eomgen::emit::latex_expr::latex_symbol(&doc.time)
+                eomgen::emit::latex::expr::latex_symbol(&doc.time)
             );
             let h = read_matrix(&eqs, &h_lhs, "h", f, 1, &sy);
             let q = read_matrix(&eqs, "\\mathbf{Q}", "Q", f, 1, &sy);

@@ -16,9 +16,9 @@ use std::collections::BTreeSet;
 use std::process::Command;
 
 use eomgen::cas;
-use eomgen::emit::json_expr;
-use eomgen::emit::latex_expr::{latex, latex_symbol};
-use eomgen::emit::rust_expr::{rust, rust_ident};
+use eomgen::emit::json::syntax as json_expr;
+use eomgen::emit::latex::expr::{latex, latex_symbol};
+use eomgen::emit::rust::expr::{rust, rust_ident};
 use eomgen::expr::{Expr, Func};
 use eomgen::parser;
 use proptest::prelude::*;

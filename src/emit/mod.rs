@@ -2,9 +2,6 @@
 
 pub mod ir;
 pub mod json;
-pub mod json_expr;
 pub mod latex;
-pub mod latex_expr;
+pub mod notation;
 pub mod rust;
-pub mod rust_expr;
-pub mod rust_trig;

@@ -8,6 +8,7 @@ use crate::kinematics::{Matrix, PointKinematics, Rotation};
 use crate::Derivation;
 
 mod sections;
+pub mod syntax;
 pub use sections::{frequency_response, rows};
 
 thread_local! {

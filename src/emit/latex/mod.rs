@@ -19,7 +19,7 @@
 //!   (notes 2.10–2.17), `A_IK` and the angular velocities (notes 2.40, 2.54, 2.71).
 //!
 //! The skeletons are minijinja templates (`templates/latex/`); every formula is
-//! printed here, by [`crate::emit::latex_expr`]. Long sums are broken over lines
+//! printed here, by [`crate::emit::latex::expr`]. Long sums are broken over lines
 //! (`\\ &\quad + ...`) by an estimate of their printed width, and a matrix too wide
 //! for a line is given entry by entry. The output is deterministic and has no
 //! trailing whitespace.
@@ -28,9 +28,9 @@ use minijinja::{AutoEscape, Environment, UndefinedBehavior};
 use serde::Serialize;
 
 use crate::emit::ir::{BodyDoc, Doc, ExprMatrix, LinearDoc, NumericDoc};
-use crate::emit::latex_expr;
 use crate::expr::Expr;
 
+pub mod expr;
 mod layout;
 mod printer;
 mod sections;

@@ -37,7 +37,7 @@ impl<'a> Printer<'a> {
     }
 
     pub(super) fn expr(&self, e: &Expr) -> String {
-        latex_expr::latex(&self.arrange(e), &|s| self.name(s))
+        super::expr::latex(&self.arrange(e), &|s| self.name(s))
     }
 
     pub(super) fn sym(&self, s: &str) -> String {

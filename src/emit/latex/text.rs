@@ -132,73 +132,10 @@ pub(super) fn unicode(c: char) -> String {
         '…' => "\\dots{}".into(),
         '\u{a0}' => "~".into(),
         c if ('\u{c0}'..='\u{ff}').contains(&c) && c != '×' && c != '÷' => c.to_string(),
-        c => greek_letter(c).map_or_else(|| "?".into(), math),
+        c => super::expr::greek_letter(c).map_or_else(|| "?".into(), math),
     }
 }
 
-pub(super) fn greek_letter(c: char) -> Option<&'static str> {
-    const LOWER: [&str; 25] = [
-        "\\alpha",
-        "\\beta",
-        "\\gamma",
-        "\\delta",
-        "\\varepsilon",
-        "\\zeta",
-        "\\eta",
-        "\\vartheta",
-        "\\iota",
-        "\\kappa",
-        "\\lambda",
-        "\\mu",
-        "\\nu",
-        "\\xi",
-        "o",
-        "\\pi",
-        "\\rho",
-        "\\varsigma",
-        "\\sigma",
-        "\\tau",
-        "\\upsilon",
-        "\\varphi",
-        "\\chi",
-        "\\psi",
-        "\\omega",
-    ];
-    const UPPER: [&str; 25] = [
-        "A",
-        "B",
-        "\\Gamma",
-        "\\Delta",
-        "E",
-        "Z",
-        "H",
-        "\\Theta",
-        "I",
-        "K",
-        "\\Lambda",
-        "M",
-        "N",
-        "\\Xi",
-        "O",
-        "\\Pi",
-        "P",
-        "?",
-        "\\Sigma",
-        "T",
-        "\\Upsilon",
-        "\\Phi",
-        "X",
-        "\\Psi",
-        "\\Omega",
-    ];
-    match c {
-        'α'..='ω' => Some(LOWER[c as usize - 'α' as usize]),
-        'Α'..='Ω' if c != '\u{3a2}' => Some(UPPER[c as usize - 'Α' as usize]),
-        'ϕ' => Some("\\phi"),
-        'ϑ' => Some("\\vartheta"),
-        _ => None,
-    }
-}
 
 /// The model name reduced to label-safe characters.
 pub(super) fn label_safe(name: &str) -> String {

@@ -26,7 +26,7 @@ impl Functions<'_> {
 
     /// `(M, Q − h)` for `rhs` in one body, so that M and h share their
     /// subexpressions, with sines and cosines of angle sums expanded
-    /// ([`super::rust_trig`]).
+    /// ([`super::trig`]).
     pub(super) fn rhs_terms(&self, doc: &Doc) -> Function {
         let (mut places, mut exprs) = matrix_places(".0", &doc.mass_matrix);
         for (i, (q, h)) in doc.generalized_forces.iter().zip(&doc.h).enumerate() {

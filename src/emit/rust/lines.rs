@@ -129,7 +129,7 @@ impl Lowering {
             Expr::Pow(b, x) if is_call(&b) && self.width(&Expr::Pow(b.clone(), x.clone())) > CHAIN_WIDTH => {
                 Expr::Pow(Box::new(self.hoist(*b)), x)
             }
-            Expr::Fun(f, xs) if crate::emit::rust_expr::is_method(f) && xs.len() == 1 => {
+            Expr::Fun(f, xs) if crate::emit::rust::expr::is_method(f) && xs.len() == 1 => {
                 if is_call(&xs[0]) && self.width(&Expr::Fun(f, xs.clone())) > CHAIN_WIDTH {
                     Expr::Fun(f, xs.into_iter().map(|x| self.hoist(x)).collect())
                 } else {
@@ -196,7 +196,7 @@ impl Lowering {
 pub(super) fn is_call(e: &Expr) -> bool {
     match e {
         Expr::Pow(_, x) => !matches!(**x, Expr::Num(n, _) if n < 0),
-        Expr::Fun(f, xs) => xs.len() == 1 && crate::emit::rust_expr::is_method(*f),
+        Expr::Fun(f, xs) => xs.len() == 1 && crate::emit::rust::expr::is_method(*f),
         _ => false,
     }
 }

@@ -33,6 +33,7 @@
 
 mod constraints;
 mod cse;
+pub mod expr;
 mod functions;
 mod layout;
 mod lines;
@@ -40,14 +41,15 @@ mod names;
 #[cfg(test)]
 mod tests;
 mod text;
+pub mod trig;
 
 use std::collections::{BTreeSet, HashMap};
 
 use serde::Serialize;
 
 use crate::emit::ir::{Doc, ExprMatrix};
-use crate::emit::rust_expr::{rust, rust_ident};
-use crate::emit::rust_trig::expand_angle_sums;
+use crate::emit::rust::expr::{rust, rust_ident};
+use crate::emit::rust::trig::expand_angle_sums;
 use crate::expr::Expr;
 
 pub use cse::{cse, Shared};

@@ -34,6 +34,7 @@
 //! postfix-safe Rust expression (an identifier, a field access `p.m`, an index
 //! `q[0]`); [`rust_ident`] is the default identifier rule.
 
+use crate::emit::notation::{self, Notation};
 use crate::expr::{Expr, Func};
 
 /// Prints `e` as an `f64` Rust expression; `ident` prints a symbol name.
@@ -134,53 +135,7 @@ struct Printer<'a> {
 impl Printer<'_> {
     /// Any expression, needing no parentheses around it.
     fn top(&self, e: &Expr) -> String {
-        match e {
-            Expr::Add(terms) => self.sum(terms),
-            _ => {
-                let (neg, mag) = self.term(e);
-                if neg {
-                    format!("-{mag}")
-                } else {
-                    mag
-                }
-            }
-        }
-    }
-
-    /// A sum, with ` - ` for negative terms.
-    fn sum(&self, terms: &[Expr]) -> String {
-        if terms.is_empty() {
-            return self.int(0);
-        }
-        let mut out = String::new();
-        for (i, t) in terms.iter().enumerate() {
-            let (neg, mag) = self.term(t);
-            out.push_str(match (i == 0, neg) {
-                (true, false) => "",
-                (true, true) => "-",
-                (false, false) => " + ",
-                (false, true) => " - ",
-            });
-            out.push_str(&mag);
-        }
-        out
-    }
-
-    /// The sign of a term and its magnitude, at multiplicative precedence.
-    fn term(&self, e: &Expr) -> (bool, String) {
-        match e {
-            Expr::Num(n, d) => {
-                let (p, q) = (n.unsigned_abs(), d.unsigned_abs());
-                (*n < 0, self.literal(p, q).unwrap_or_else(|| self.product(p, q, &[])))
-            }
-            Expr::Mul(fs) => match fs.split_first() {
-                Some((Expr::Num(n, d), rest)) => (*n < 0, self.product(n.unsigned_abs(), d.unsigned_abs(), rest)),
-                _ => (false, self.product(1, 1, fs)),
-            },
-            Expr::Pow(..) => (false, self.product(1, 1, std::slice::from_ref(e))),
-            Expr::Add(_) => (false, format!("({})", self.top(e))),
-            Expr::Sym(_) | Expr::Fun(..) | Expr::Pi => (false, self.factor(e)),
-        }
+        notation::top(self, e)
     }
 
     /// The product `(p/q) * factors` as `p * num / (q * den)`.
@@ -299,6 +254,25 @@ impl Printer<'_> {
     }
 }
 
+impl Notation for Printer<'_> {
+    fn zero(&self) -> String {
+        self.int(0)
+    }
+
+    /// The exact literal where there is one, else the quotient `1.0 / 3.0`.
+    fn number(&self, p: u128, q: u128) -> String {
+        self.literal(p, q).unwrap_or_else(|| Printer::product(self, p, q, &[]))
+    }
+
+    fn product(&self, p: u128, q: u128, factors: &[Expr]) -> String {
+        Printer::product(self, p, q, factors)
+    }
+
+    fn factor(&self, e: &Expr) -> String {
+        Printer::factor(self, e)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -374,7 +348,10 @@ mod tests {
         check!(neg(a_b()), "-(a + b)");
         check!(add(vec![s("a"), a_b()]), "a + (a + b)");
         check!(mul(vec![s("a"), neg(s("b"))]), "a * (-b)");
-        check!(mul(vec![s("a"), n(-2)]), "a * (-2.0)");
+        // A number after the first factor (a tree that was not normalised): its sign
+        // is the term's (the shared core, `emit::notation`).
+        check!(mul(vec![s("a"), n(-2)]), "-a * 2.0");
+        check!(add(vec![s("b"), mul(vec![s("a"), n(-2)])]), "b - a * 2.0");
     }
 
     #[test]

@@ -6,38 +6,44 @@
 //! (`m*l^2/2`, `-3*a/(4*b)`), `sqrt(x)` for `x^(1/2)`, `exp(x)` not `𝑒^x`, negative
 //! terms as ` - `, parentheses only where precedence needs them.
 
+use crate::emit::notation::{self, Notation};
 use crate::expr::Expr;
 
 /// Prints an expression in the model syntax.
 pub fn print(e: &Expr) -> String {
-    match e {
-        Expr::Num(n, 1) => n.to_string(),
-        Expr::Num(n, d) => format!("{n}/{d}"),
-        Expr::Pi => "pi".to_string(),
-        Expr::Sym(s) => s.clone(),
-        Expr::Add(ts) => sum(ts),
-        Expr::Mul(fs) => product(fs),
-        Expr::Pow(..) => power(e),
-        Expr::Fun(f, xs) => format!("{f}({})", xs.iter().map(print).collect::<Vec<_>>().join(", ")),
-    }
+    notation::top(&Syntax, e)
 }
 
-fn sum(ts: &[Expr]) -> String {
-    let mut out = String::new();
-    for (i, t) in ts.iter().enumerate() {
-        if t.is_negative() {
-            out.push_str(if i == 0 { "-" } else { " - " });
-            // The subtrahend binds like a factor: `a - (b + c)`, not `a - b + c`.
-            let m = t.negated();
-            out.push_str(&if matches!(m, Expr::Add(_)) { format!("({})", print(&m)) } else { print(&m) });
+/// The model syntax as a [`Notation`]: signs, sums and term coefficients come from
+/// the shared core; products, powers and atoms are written here.
+struct Syntax;
+
+impl Notation for Syntax {
+    fn zero(&self) -> String {
+        "0".to_string()
+    }
+
+    fn number(&self, p: u128, q: u128) -> String {
+        if q == 1 {
+            p.to_string()
         } else {
-            if i > 0 {
-                out.push_str(" + ");
-            }
-            out.push_str(&print(t));
+            format!("{p}/{q}")
         }
     }
-    out
+
+    fn product(&self, p: u128, q: u128, factors: &[Expr]) -> String {
+        let mut fs = Vec::with_capacity(factors.len() + 1);
+        if (p, q) != (1, 1) {
+            // p, q come from an i128 rational.
+            fs.push(Expr::Num(p as i128, q as i128));
+        }
+        fs.extend_from_slice(factors);
+        product(&fs)
+    }
+
+    fn factor(&self, e: &Expr) -> String {
+        factor(e)
+    }
 }
 
 /// Splits a product into (sign, numerator factors, denominator factors), the rational
@@ -88,14 +94,19 @@ fn product(fs: &[Expr]) -> String {
     out
 }
 
-/// A factor of a product: sums in parentheses.
+/// An operand of `*` and `/`: sums, products, fractions and negative numbers in
+/// parentheses; atoms, functions and powers as they are.
 fn factor(e: &Expr) -> String {
     match e {
         Expr::Add(_) | Expr::Mul(_) => format!("({})", print(e)),
         // A fraction or a negative number inside a product (only in trees that were
         // not normalised, e.g. `1/.1*E`): `E/(1/10)`, not `E/1/10`.
         Expr::Num(n, d) if *d != 1 || *n < 0 => format!("({})", print(e)),
-        _ => print(e),
+        Expr::Num(n, _) => n.to_string(),
+        Expr::Pi => "pi".to_string(),
+        Expr::Sym(s) => s.clone(),
+        Expr::Fun(f, xs) => format!("{f}({})", xs.iter().map(print).collect::<Vec<_>>().join(", ")),
+        Expr::Pow(..) => power(e),
     }
 }
 
@@ -112,7 +123,7 @@ fn power(e: &Expr) -> String {
         return if d == 1 { format!("{base}^{k}") } else { format!("{base}^({k}/{d})") };
     }
     let exp = match **x {
-        Expr::Sym(_) | Expr::Fun(..) | Expr::Pi => print(x),
+        Expr::Sym(_) | Expr::Fun(..) | Expr::Pi => factor(x),
         _ => format!("({})", print(x)),
     };
     format!("{}^{exp}", base(b))
@@ -120,8 +131,8 @@ fn power(e: &Expr) -> String {
 
 fn base(b: &Expr) -> String {
     match b {
-        Expr::Sym(_) | Expr::Fun(..) | Expr::Pi => print(b),
-        Expr::Num(n, 1) if *n >= 0 => print(b),
+        Expr::Sym(_) | Expr::Fun(..) | Expr::Pi => factor(b),
+        Expr::Num(n, 1) if *n >= 0 => factor(b),
         _ => format!("({})", print(b)),
     }
 }

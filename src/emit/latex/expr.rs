@@ -33,6 +33,7 @@
 //! - **Parentheses** are plain `( )`, or `\left( \right)` when the enclosed text
 //!   contains a `\frac`.
 
+use crate::emit::notation::{self, Notation};
 use crate::expr::{Expr, Func};
 
 /// Prints `e` as math-mode LaTeX.
@@ -97,45 +98,70 @@ pub fn latex_symbol(name: &str) -> String {
     out
 }
 
-/// The LaTeX letter for a Greek name, in the lecture notes' variants.
+/// The Greek letters once, for names and for text: the letter, its LaTeX in the
+/// lecture notes' variants (ε, ϑ, φ), and the names a model spells it with.
+const GREEK: [(char, &str, &[&str]); 51] = [
+    ('α', "\\alpha", &["alpha"]),
+    ('β', "\\beta", &["beta"]),
+    ('γ', "\\gamma", &["gamma"]),
+    ('δ', "\\delta", &["delta"]),
+    ('ε', "\\varepsilon", &["epsilon", "varepsilon"]),
+    ('ζ', "\\zeta", &["zeta"]),
+    ('η', "\\eta", &["eta"]),
+    ('θ', "\\vartheta", &["theta", "vartheta"]),
+    ('ι', "\\iota", &["iota"]),
+    ('κ', "\\kappa", &["kappa"]),
+    ('λ', "\\lambda", &["lambda"]),
+    ('μ', "\\mu", &["mu"]),
+    ('ν', "\\nu", &["nu"]),
+    ('ξ', "\\xi", &["xi"]),
+    ('ο', "o", &[]),
+    ('π', "\\pi", &["pi"]),
+    ('ρ', "\\rho", &["rho"]),
+    ('ς', "\\varsigma", &[]),
+    ('σ', "\\sigma", &["sigma"]),
+    ('τ', "\\tau", &["tau"]),
+    ('υ', "\\upsilon", &["upsilon"]),
+    ('φ', "\\varphi", &["phi", "varphi"]),
+    ('χ', "\\chi", &["chi"]),
+    ('ψ', "\\psi", &["psi"]),
+    ('ω', "\\omega", &["omega"]),
+    ('Α', "A", &[]),
+    ('Β', "B", &[]),
+    ('Γ', "\\Gamma", &["Gamma"]),
+    ('Δ', "\\Delta", &["Delta"]),
+    ('Ε', "E", &[]),
+    ('Ζ', "Z", &[]),
+    ('Η', "H", &[]),
+    ('Θ', "\\Theta", &["Theta"]),
+    ('Ι', "I", &[]),
+    ('Κ', "K", &[]),
+    ('Λ', "\\Lambda", &["Lambda"]),
+    ('Μ', "M", &[]),
+    ('Ν', "N", &[]),
+    ('Ξ', "\\Xi", &["Xi"]),
+    ('Ο', "O", &[]),
+    ('Π', "\\Pi", &["Pi"]),
+    ('Ρ', "P", &[]),
+    ('Σ', "\\Sigma", &["Sigma"]),
+    ('Τ', "T", &[]),
+    ('Υ', "\\Upsilon", &["Upsilon"]),
+    ('Φ', "\\Phi", &["Phi"]),
+    ('Χ', "X", &[]),
+    ('Ψ', "\\Psi", &["Psi"]),
+    ('Ω', "\\Omega", &["Omega"]),
+    ('ϕ', "\\phi", &[]),
+    ('ϑ', "\\vartheta", &[]),
+];
+
+/// The LaTeX letter for a Greek name (`phi`, `varphi`, `Omega`).
 fn greek(name: &str) -> Option<&'static str> {
-    Some(match name {
-        "alpha" => "\\alpha",
-        "beta" => "\\beta",
-        "gamma" => "\\gamma",
-        "delta" => "\\delta",
-        "epsilon" | "varepsilon" => "\\varepsilon",
-        "zeta" => "\\zeta",
-        "eta" => "\\eta",
-        "theta" | "vartheta" => "\\vartheta",
-        "iota" => "\\iota",
-        "kappa" => "\\kappa",
-        "lambda" => "\\lambda",
-        "mu" => "\\mu",
-        "nu" => "\\nu",
-        "xi" => "\\xi",
-        "pi" => "\\pi",
-        "rho" => "\\rho",
-        "sigma" => "\\sigma",
-        "tau" => "\\tau",
-        "upsilon" => "\\upsilon",
-        "phi" | "varphi" => "\\varphi",
-        "chi" => "\\chi",
-        "psi" => "\\psi",
-        "omega" => "\\omega",
-        "Gamma" => "\\Gamma",
-        "Delta" => "\\Delta",
-        "Theta" => "\\Theta",
-        "Lambda" => "\\Lambda",
-        "Xi" => "\\Xi",
-        "Pi" => "\\Pi",
-        "Sigma" => "\\Sigma",
-        "Upsilon" => "\\Upsilon",
-        "Phi" => "\\Phi",
-        "Psi" => "\\Psi",
-        "Omega" => "\\Omega",
-        _ => return None,
-    })
+    GREEK.iter().find(|(_, _, names)| names.contains(&name)).map(|(_, l, _)| *l)
+}
+
+/// The LaTeX of a Greek letter in text (`ω` → `\omega`; `Α` → `A`).
+pub(super) fn greek_letter(c: char) -> Option<&'static str> {
+    GREEK.iter().find(|(g, _, _)| *g == c).map(|(_, l, _)| *l)
 }
 
 /// Escapes the characters that are special in LaTeX math mode.
@@ -154,20 +180,6 @@ fn escape(s: &str) -> String {
         }
     }
     out
-}
-
-/// The ordering class of a product factor: number, symbol, function, other,
-/// velocity, acceleration. Powers take the class of their base.
-fn class(e: &Expr) -> u8 {
-    match e {
-        Expr::Num(..) | Expr::Pi => 0,
-        Expr::Sym(s) if s.ends_with("_ddot") => 5,
-        Expr::Sym(s) if s.ends_with("_dot") => 4,
-        Expr::Sym(_) => 1,
-        Expr::Fun(..) => 2,
-        Expr::Add(_) | Expr::Mul(_) => 3,
-        Expr::Pow(b, _) => class(b),
-    }
 }
 
 /// Joins printed factors with a space, or `\cdot` before a leading digit.
@@ -190,50 +202,7 @@ struct Printer<'a> {
 impl Printer<'_> {
     /// Any expression, needing no parentheses around it.
     fn top(&self, e: &Expr) -> String {
-        match e {
-            Expr::Add(terms) => self.sum(terms),
-            _ => {
-                let (neg, mag) = self.term(e);
-                if neg {
-                    format!("-{mag}")
-                } else {
-                    mag
-                }
-            }
-        }
-    }
-
-    /// A sum, with ` - ` for negative terms.
-    fn sum(&self, terms: &[Expr]) -> String {
-        if terms.is_empty() {
-            return "0".to_string();
-        }
-        let mut out = String::new();
-        for (i, t) in terms.iter().enumerate() {
-            let (neg, mag) = self.term(t);
-            out.push_str(match (i == 0, neg) {
-                (true, false) => "",
-                (true, true) => "-",
-                (false, false) => " + ",
-                (false, true) => " - ",
-            });
-            out.push_str(&mag);
-        }
-        out
-    }
-
-    /// The sign of a term and its magnitude, printed as a product.
-    fn term(&self, e: &Expr) -> (bool, String) {
-        match e {
-            Expr::Num(n, d) => (*n < 0, self.product(n.unsigned_abs(), d.unsigned_abs(), &[])),
-            Expr::Mul(fs) => match fs.split_first() {
-                Some((Expr::Num(n, d), rest)) => (*n < 0, self.product(n.unsigned_abs(), d.unsigned_abs(), rest)),
-                _ => (false, self.product(1, 1, fs)),
-            },
-            Expr::Pow(..) => (false, self.product(1, 1, std::slice::from_ref(e))),
-            Expr::Add(_) => (false, self.paren(&self.top(e))),
-            Expr::Sym(_) | Expr::Fun(..) | Expr::Pi => (false, self.factor(e)),
-        }
+        notation::top(self, e)
     }
 
     /// The product `(p/q) * factors`, as juxtaposition or one fraction.
@@ -246,8 +215,8 @@ impl Printer<'_> {
                 None => num.push(f),
             }
         }
-        num.sort_by_key(|f| class(f));
-        den.sort_by_key(class);
+        num.sort_by_key(|f| f.factor_rank());
+        den.sort_by_key(Expr::factor_rank);
         if q == 1 && den.is_empty() {
             return self.factors(p, &num, false);
         }
@@ -348,6 +317,25 @@ impl Printer<'_> {
         } else {
             format!("({s})")
         }
+    }
+}
+
+impl Notation for Printer<'_> {
+    fn zero(&self) -> String {
+        "0".to_string()
+    }
+
+    fn product(&self, p: u128, q: u128, factors: &[Expr]) -> String {
+        Printer::product(self, p, q, factors)
+    }
+
+    fn factor(&self, e: &Expr) -> String {
+        Printer::factor(self, e)
+    }
+
+    /// Parentheses, sized with `\left \right` around fractions.
+    fn paren(&self, s: &str) -> String {
+        Printer::paren(self, s)
     }
 }
 
