@@ -59,6 +59,9 @@ pub struct Doc {
     /// The constrained equations, for a model with `constraints`.
     #[serde(default)]
     pub constraints: Option<ConstraintsDoc>,
+    /// q̇_Q, the velocity products of the K matrices.
+    #[serde(default)]
+    pub qdot_quadratic: Vec<Expr>,
 }
 
 /// The constrained equations (notes 2.2.8; [`crate::constraints`]).
@@ -88,6 +91,12 @@ pub struct ConstraintsDoc {
     pub h: Vec<Expr>,
     /// Q_r.
     pub generalized_forces: Vec<Expr>,
+    /// The nonholonomic constraints ψ.
+    #[serde(default)]
+    pub nonholonomic: Vec<Expr>,
+    /// The constraint forces: λ of the holonomic, then μ of the nonholonomic ones.
+    #[serde(default)]
+    pub forces: Vec<Expr>,
 }
 
 /// A body's kinematics.
@@ -111,6 +120,18 @@ pub struct BodyDoc {
     pub angular_velocity: Option<Vec<Expr>>,
     /// K ω, if the body has a frame.
     pub angular_velocity_body: Option<Vec<Expr>>,
+    /// The acceleration of the centre of mass.
+    #[serde(default)]
+    pub acceleration: Vec<Expr>,
+    /// J_R = ∂ω/∂q̇ (inertial components).
+    #[serde(default)]
+    pub rotation_jacobian: Option<ExprMatrix>,
+    /// J_R in body components.
+    #[serde(default)]
+    pub rotation_jacobian_body: Option<ExprMatrix>,
+    /// The angular acceleration (inertial components).
+    #[serde(default)]
+    pub angular_acceleration: Option<Vec<Expr>>,
 }
 
 /// The linear model.
@@ -217,6 +238,10 @@ fn doc_of(d: &Derivation) -> Doc {
             rotation: b.rotation.as_ref().map(|r| m3(&r.a_ik)),
             angular_velocity: b.rotation.as_ref().map(|r| v(&r.omega)),
             angular_velocity_body: b.rotation.as_ref().map(|r| v(&r.omega_body)),
+            acceleration: v(&b.point.acceleration),
+            rotation_jacobian: b.rotation.as_ref().map(|r| m(&r.jacobian)),
+            rotation_jacobian_body: b.rotation.as_ref().map(|r| m(&r.jacobian_body)),
+            angular_acceleration: b.rotation.as_ref().map(|r| v(&r.angular_acceleration)),
         })
         .collect();
     let linear = d.linearized.as_ref().map(|l| LinearDoc {
@@ -283,6 +308,9 @@ fn doc_of(d: &Derivation) -> Doc {
             mass_matrix: m(&c.mass_matrix),
             h: v(&c.h),
             generalized_forces: v(&c.q),
+            nonholonomic: v(&c.nonholonomic),
+            forces: v(&c.forces),
         }),
+        qdot_quadratic: v(&d.kinematics.qdot_quadratic),
     }
 }

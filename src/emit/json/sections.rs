@@ -6,17 +6,16 @@ use serde_json::{json, Map, Value};
 
 use super::{expr, matrix, number, vector};
 use crate::constraints::Reduced;
+use crate::emit::ir::{ConstraintsDoc, Doc, LinearDoc};
 use crate::equilibrium::Equilibrium;
 use crate::frf::Frf;
-use crate::kinematics::Symbols;
-use crate::linearize::Linearized;
 use crate::model::Model;
 use crate::state_space::Numeric;
 
 /// The `linearized` section.
-pub fn linearized(l: &Linearized) -> Value {
+pub fn linearized(l: &LinearDoc, doc: &Doc) -> Value {
     let reference: serde_json::Map<String, Value> =
-        l.coordinates.iter().zip(&l.reference).map(|(q, r)| (q.clone(), expr(r))).collect();
+        doc.coordinates.iter().zip(&l.reference).map(|(q, r)| (q.clone(), expr(r))).collect();
     let mut o = serde_json::Map::new();
     o.insert("reference".into(), Value::Object(reference));
     o.insert("time_variant".into(), json!(l.time_variant));
@@ -24,13 +23,13 @@ pub fn linearized(l: &Linearized) -> Value {
     for (key, m) in [("M", &l.m), ("C", &l.c), ("G", &l.g), ("K", &l.k), ("N", &l.n), ("F", &l.f)] {
         o.insert(key.into(), matrix(m));
     }
-    o.insert("A".into(), l.a.as_ref().map_or(Value::Null, matrix));
-    o.insert("B".into(), l.b.as_ref().map_or(Value::Null, matrix));
+    o.insert("A".into(), l.a.as_deref().map_or(Value::Null, matrix));
+    o.insert("B".into(), l.b.as_deref().map_or(Value::Null, matrix));
     o.insert("C_meas".into(), matrix(&l.c_meas));
     o.insert("D_meas".into(), matrix(&l.d_meas));
     if !l.reference_inputs.is_empty() {
         let inputs: serde_json::Map<String, Value> =
-            l.inputs.iter().zip(&l.reference_inputs).map(|(u, r)| (u.clone(), expr(r))).collect();
+            doc.inputs.iter().zip(&l.reference_inputs).map(|(u, r)| (u.clone(), expr(r))).collect();
         o.insert("reference_inputs".into(), Value::Object(inputs));
     }
     if !l.warnings.is_empty() {
@@ -125,28 +124,29 @@ pub fn frequency_response(r: &Frf) -> Value {
     })
 }
 
-/// The output section `constraints` (MODEL_FORMAT "Constraints").
-pub fn constraints(r: &Reduced, s: &Symbols) -> Value {
-    let accelerations: Vec<String> = r.independent_index.iter().map(|&i| s.qdd[i].clone()).collect();
-    let nh = r.holonomic.len();
+/// The output section `constraints` (MODEL_FORMAT "Constraints"): the expressions
+/// from the plain-data form, the names from the reduction.
+pub fn constraints(c: &ConstraintsDoc, r: &Reduced, doc: &Doc) -> Value {
+    let accelerations: Vec<String> = c.independent.iter().map(|&i| doc.accelerations[i].clone()).collect();
+    let nh = c.holonomic.len();
     json!({
-        "holonomic": vector(&r.holonomic),
-        "nonholonomic": vector(&r.nonholonomic),
+        "holonomic": vector(&c.holonomic),
+        "nonholonomic": vector(&c.nonholonomic),
         "dependent": r.dependent,
         "independent_velocities": r.independent_velocities,
-        "jacobian": matrix(&r.jacobian),
-        "velocity_transform": matrix(&r.t),
-        "velocity_transform_t": vector(&r.tau),
-        "acceleration_bias": vector(&r.bias),
+        "jacobian": matrix(&c.jacobian),
+        "velocity_transform": matrix(&c.t),
+        "velocity_transform_t": vector(&c.tau),
+        "acceleration_bias": vector(&c.bias),
         "reduced": {
-            "mass_matrix": matrix(&r.mass_matrix),
-            "h": vector(&r.h),
-            "generalized_forces": vector(&r.q),
+            "mass_matrix": matrix(&c.mass_matrix),
+            "h": vector(&c.h),
+            "generalized_forces": vector(&c.generalized_forces),
         },
         "constraint_forces": {
             "accelerations": accelerations,
-            "lambda": vector(&r.forces[..nh]),
-            "mu": vector(&r.forces[nh..]),
+            "lambda": vector(&c.forces[..nh]),
+            "mu": vector(&c.forces[nh..]),
         },
     })
 }

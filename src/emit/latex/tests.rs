@@ -68,6 +68,7 @@ fn pendulum() -> Doc {
             mode_shapes: vec![vec![2.0]],
         }),
         constraints: None,
+        qdot_quadratic: vec![],
     }
 }
 
