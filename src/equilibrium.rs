@@ -38,30 +38,142 @@ pub struct Equilibrium {
     pub stable: Option<bool>,
 }
 
+/// Why a start guess is not accepted ([`parse_guess`]).
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum GuessError {
+    /// Not JSON text.
+    #[error("`{text}` is not JSON: {reason}")]
+    NotJson {
+        /// The guess as given.
+        text: String,
+        /// The JSON parser's reason.
+        reason: String,
+    },
+    /// JSON, but not an object.
+    #[error("`{text}` must be a JSON object of coordinates, e.g. {{\"{example}\": 0.5}}")]
+    NotObject {
+        /// The guess as given.
+        text: String,
+        /// A coordinate of the model, for the example.
+        example: String,
+    },
+    /// A key that is not a coordinate.
+    #[error("`{name}` is not a coordinate (the coordinates are {coordinates})")]
+    NotCoordinate {
+        /// The key.
+        name: String,
+        /// The model's coordinates, comma-separated.
+        coordinates: String,
+    },
+    /// An expression string that does not parse.
+    #[error("`{name}`: `{text}` at column {column}: {message}")]
+    Syntax {
+        /// The coordinate.
+        name: String,
+        /// The expression.
+        text: String,
+        /// Where (1-based).
+        column: usize,
+        /// What is wrong.
+        message: String,
+    },
+    /// An expression without a value (it uses more than the parameters).
+    #[error("`{name}`: {source} (a guess may use the parameters only)")]
+    Value {
+        /// The coordinate.
+        name: String,
+        /// Why it has no value.
+        #[source]
+        source: crate::expr::EvalError,
+    },
+    /// Neither a number nor a string.
+    #[error("`{name}`: {value} is neither a number nor an expression string")]
+    NotANumber {
+        /// The coordinate.
+        name: String,
+        /// The JSON value given.
+        value: String,
+    },
+    /// Not finite.
+    #[error("`{name}`: the guess is not a finite number")]
+    NotFinite {
+        /// The coordinate.
+        name: String,
+    },
+}
+
+/// Why Newton's method found no equilibrium ([`find`]).
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum Error {
+    /// A guess with a value count other than the coordinate count.
+    #[error("the guess has {found} values for {expected} coordinates")]
+    GuessLength {
+        /// The number of coordinates.
+        expected: usize,
+        /// The number of values given.
+        found: usize,
+    },
+    /// Φ is not finite at a state.
+    #[error("h − Q is not finite at {at}")]
+    NotFinite {
+        /// The state, `q1 = …, q2 = …`.
+        at: String,
+    },
+    /// No step lowers the residual.
+    #[error("Newton's method stalled at {at} (max |h − Q| = {residual:.3e}): no step lowers the residual, as where the stiffness ∂(h − Q)/∂q nearly vanishes; try another guess")]
+    Stalled {
+        /// The state.
+        at: String,
+        /// max |h − Q| there.
+        residual: f64,
+    },
+    /// ∂Φ/∂q is singular.
+    #[error("the stiffness ∂(h − Q)/∂q is singular at {at}: the equilibrium there is not isolated, or the guess sits where the stiffness vanishes; try another guess")]
+    Singular {
+        /// The state.
+        at: String,
+    },
+    /// No convergence within the step limit.
+    #[error("no static equilibrium reached from the guess in {steps} Newton steps (max |h − Q| = {residual:.3e} at {at}); try another guess")]
+    NoConvergence {
+        /// The limit.
+        steps: usize,
+        /// max |h − Q| at the last state.
+        residual: f64,
+        /// The last state.
+        at: String,
+    },
+}
+
 /// Reads a start guess `{"q": number or expression}`; coordinates not named start at 0.
 /// Expressions may use the parameters (at their defaults).
-pub fn parse_guess(m: &Model, text: &str) -> Result<Vec<f64>, String> {
-    let value: Value = serde_json::from_str(text).map_err(|e| format!("`{text}` is not JSON: {e}"))?;
+pub fn parse_guess(m: &Model, text: &str) -> Result<Vec<f64>, GuessError> {
+    let value: Value = serde_json::from_str(text)
+        .map_err(|e| GuessError::NotJson { text: text.to_string(), reason: e.to_string() })?;
     let Value::Object(entries) = value else {
-        return Err(format!("`{text}` must be a JSON object of coordinates, e.g. {{\"{}\": 0.5}}", m.coordinates[0]));
+        return Err(GuessError::NotObject { text: text.to_string(), example: m.coordinates[0].clone() });
     };
     let mut guess = vec![0.0; m.dof()];
     for (name, v) in entries {
         let Some(i) = m.coordinates.iter().position(|q| *q == name) else {
-            return Err(format!("`{name}` is not a coordinate (the coordinates are {})", m.coordinates.join(", ")));
+            return Err(GuessError::NotCoordinate { name, coordinates: m.coordinates.join(", ") });
         };
         guess[i] = match &v {
             Value::Number(x) => x.as_f64().unwrap_or(f64::NAN),
             Value::String(s) => {
-                let e = crate::parser::parse(s)
-                    .map_err(|e| format!("`{name}`: `{s}` at column {}: {}", e.column, e.message))?;
+                let e = crate::parser::parse(s).map_err(|e| GuessError::Syntax {
+                    name: name.clone(),
+                    text: s.clone(),
+                    column: e.column,
+                    message: e.message.clone(),
+                })?;
                 e.eval(&|s| m.parameters.iter().find(|(p, _)| p == s).map(|(_, x)| *x))
-                    .map_err(|e| format!("`{name}`: {e} (a guess may use the parameters only)"))?
+                    .map_err(|source| GuessError::Value { name: name.clone(), source })?
             }
-            other => return Err(format!("`{name}`: {other} is neither a number nor an expression string")),
+            other => return Err(GuessError::NotANumber { name, value: other.to_string() }),
         };
         if !guess[i].is_finite() {
-            return Err(format!("`{name}`: the guess is not a finite number"));
+            return Err(GuessError::NotFinite { name });
         }
     }
     Ok(guess)
@@ -130,7 +242,10 @@ fn show(m: &Model, q: &DVector<f64>) -> String {
 /// A message naming the state if Φ is not finite there, if ∂Φ/∂q is singular (the
 /// equilibrium is not isolated, or the guess sits where the stiffness vanishes), or
 /// if no equilibrium is reached in 100 Newton steps.
-pub fn find(m: &Model, k: &Kinematics, eom: &Eom, guess: &[f64]) -> Result<Equilibrium, String> {
+pub fn find(m: &Model, k: &Kinematics, eom: &Eom, guess: &[f64]) -> Result<Equilibrium, Error> {
+    if guess.len() != m.dof() {
+        return Err(Error::GuessLength { expected: m.dof(), found: guess.len() });
+    }
     let sys = System::new(m, k, eom);
     let mut q = DVector::from_column_slice(guess);
     let residual = |q: &DVector<f64>| vector(&at(m, q.as_slice()), &sys.phi);
@@ -138,7 +253,7 @@ pub fn find(m: &Model, k: &Kinematics, eom: &Eom, guess: &[f64]) -> Result<Equil
     let start = f.amax();
     for steps in 0..=MAX_STEPS {
         if !f.iter().all(|x| x.is_finite()) {
-            return Err(format!("h − Q is not finite at {}", show(m, &q)));
+            return Err(Error::NotFinite { at: show(m, &q) });
         }
         let r = f.amax();
         let jac = matrix(&at(m, q.as_slice()), &sys.stiffness);
@@ -161,26 +276,14 @@ pub fn find(m: &Model, k: &Kinematics, eom: &Eom, guess: &[f64]) -> Result<Equil
                     }
                     lambda /= 2.0;
                     if lambda < 1e-10 {
-                        return Err(format!(
-                            "Newton's method stalled at {} (max |h − Q| = {r:.3e}): no step lowers the residual, as where the stiffness ∂(h − Q)/∂q nearly vanishes; try another guess",
-                            show(m, &q)
-                        ));
+                        return Err(Error::Stalled { at: show(m, &q), residual: r });
                     }
                 }
             }
-            None => {
-                return Err(format!(
-                    "the stiffness ∂(h − Q)/∂q is singular at {}: the equilibrium there is not isolated, or the guess sits where the stiffness vanishes; try another guess",
-                    show(m, &q)
-                ))
-            }
+            None => return Err(Error::Singular { at: show(m, &q) }),
         }
     }
-    Err(format!(
-        "no static equilibrium reached from the guess in {MAX_STEPS} Newton steps (max |h − Q| = {:.3e} at {}); try another guess",
-        f.amax(),
-        show(m, &q)
-    ))
+    Err(Error::NoConvergence { steps: MAX_STEPS, residual: f.amax(), at: show(m, &q) })
 }
 
 fn finish(m: &Model, sys: &System, q: DVector<f64>, residual: f64, steps: usize, guess: &[f64]) -> Equilibrium {

@@ -43,7 +43,7 @@ impl Env {
     }
 
     /// Evaluates an atom; an error names a symbol without a value.
-    pub fn eval(&self, a: &Atom) -> Result<f64, String> {
+    pub fn eval(&self, a: &Atom) -> Result<f64, crate::expr::EvalError> {
         cas::to_expr(a).eval(&|s| self.get(s))
     }
 

@@ -161,15 +161,33 @@ impl Expr {
     }
 }
 
+/// Why an expression has no numeric value.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum EvalError {
+    /// A symbol without a value.
+    #[error("no value for `{0}`")]
+    Unbound(String),
+    /// A function applied to the wrong number of arguments.
+    #[error("`{function}` takes {expected} argument(s), found {found}")]
+    Arity {
+        /// The function.
+        function: Func,
+        /// Its arity.
+        expected: usize,
+        /// The arguments given.
+        found: usize,
+    },
+}
+
 impl Expr {
     /// Evaluates numerically; `env` gives each symbol's value (`None`: unknown symbol).
-    pub fn eval(&self, env: &dyn Fn(&str) -> Option<f64>) -> Result<f64, String> {
+    pub fn eval(&self, env: &dyn Fn(&str) -> Option<f64>) -> Result<f64, EvalError> {
         Ok(match self {
             Expr::Num(n, d) => *n as f64 / *d as f64,
             Expr::Pi => std::f64::consts::PI,
-            Expr::Sym(s) => env(s).ok_or_else(|| format!("no value for `{s}`"))?,
-            Expr::Add(xs) => xs.iter().map(|x| x.eval(env)).sum::<Result<f64, String>>()?,
-            Expr::Mul(xs) => xs.iter().map(|x| x.eval(env)).product::<Result<f64, String>>()?,
+            Expr::Sym(s) => env(s).ok_or_else(|| EvalError::Unbound(s.clone()))?,
+            Expr::Add(xs) => xs.iter().map(|x| x.eval(env)).sum::<Result<f64, EvalError>>()?,
+            Expr::Mul(xs) => xs.iter().map(|x| x.eval(env)).product::<Result<f64, EvalError>>()?,
             Expr::Pow(b, e) => {
                 let base = b.eval(env)?;
                 match **e {
@@ -179,9 +197,9 @@ impl Expr {
                 }
             }
             Expr::Fun(f, xs) => {
-                let args = xs.iter().map(|x| x.eval(env)).collect::<Result<Vec<f64>, String>>()?;
+                let args = xs.iter().map(|x| x.eval(env)).collect::<Result<Vec<f64>, EvalError>>()?;
                 if args.len() != f.arity() {
-                    return Err(format!("`{f}` takes {} argument(s), found {}", f.arity(), args.len()));
+                    return Err(EvalError::Arity { function: *f, expected: f.arity(), found: args.len() });
                 }
                 f.eval(&args)
             }

@@ -21,9 +21,9 @@
 // Matrix code indexes rows and columns by number, as the formulas do.
 #![allow(clippy::needless_range_loop)]
 
-pub mod cas;
+// The API: the pipeline's stages (see above for their order), the emitters, the
+// numeric analyses and the importers.
 pub mod constraints;
-pub mod diagnostics;
 pub mod emit;
 pub mod energy;
 pub mod equilibrium;
@@ -32,24 +32,40 @@ pub mod expr;
 pub mod frf;
 pub mod generators;
 pub mod import;
-pub mod intermediates;
 pub mod kinematics;
 pub mod lagrange;
-pub mod linalg;
 pub mod linearize;
 pub mod model;
-pub mod parser;
-pub mod plot;
-pub mod simplify;
 pub mod simulate;
 pub mod state_space;
+
+// Internals: public for the tests, benches and examples of this repository only; not
+// part of the API and not documented.
+#[doc(hidden)]
+pub mod cas;
+#[doc(hidden)]
+pub mod diagnostics;
+#[doc(hidden)]
+pub mod intermediates;
+#[doc(hidden)]
+pub mod linalg;
+#[doc(hidden)]
+pub mod parser;
+#[doc(hidden)]
+pub mod plot;
+#[doc(hidden)]
+pub mod simplify;
+#[doc(hidden)]
 pub mod write;
+
+/// Whether a derivation keeps named intermediates ([`Options::form`]).
+pub use intermediates::Form;
+pub use model::{load, LoadError, Model};
 
 use energy::Energies;
 use kinematics::Kinematics;
 use lagrange::Eom;
 use linearize::Linearized;
-use model::Model;
 use state_space::Numeric;
 
 /// How M and h are derived.
@@ -74,6 +90,10 @@ pub struct Options {
     /// Leave out K_rq (`k_matrix`) in the intermediates form, where only the JSON
     /// output and the LaTeX kinematics section read it.
     pub skip_k_matrix: bool,
+    /// A start guess for a static equilibrium, one value per coordinate
+    /// ([`equilibrium::parse_guess`] reads one): [`derive`] then searches it by
+    /// Newton's method and fills [`Derivation::equilibrium`].
+    pub equilibrium: Option<Vec<f64>>,
 }
 
 /// Everything derived from a model.
@@ -120,14 +140,20 @@ pub fn generate_rust(model_file: &std::path::Path, out_dir: &std::path::Path) ->
     Ok(path)
 }
 
-/// A model that validates but cannot be derived as written.
+/// Why [`derive`] failed.
 #[derive(Debug, Clone, thiserror::Error)]
-#[error("model `{model}` is inconsistent:{}", model::bullets(problems))]
-pub struct DeriveError {
-    /// The model's name.
-    pub model: String,
-    /// What is inconsistent, with JSON paths.
-    pub problems: Vec<model::Problem>,
+pub enum DeriveError {
+    /// A model that validates but cannot be derived as written.
+    #[error("model `{model}` is inconsistent:{}", model::bullets(problems))]
+    Inconsistent {
+        /// The model's name.
+        model: String,
+        /// What is inconsistent, with JSON paths.
+        problems: Vec<model::Problem>,
+    },
+    /// No static equilibrium from the guess of [`Options::equilibrium`].
+    #[error("no static equilibrium: {0}")]
+    Equilibrium(#[from] equilibrium::Error),
 }
 
 /// Why [`generate_rust`] failed.
@@ -191,11 +217,22 @@ pub fn derive_with_progress(
 ) -> Result<Derivation, DeriveError> {
     let undefined = undefined_expressions(&model);
     if !undefined.is_empty() {
-        return Err(DeriveError { model: model.name.clone(), problems: undefined });
+        return Err(DeriveError::Inconsistent { model: model.name.clone(), problems: undefined });
     }
-    if intermediates::uses_intermediates(options.form, &model) {
-        return Ok(derive_on_intermediates(model, options, progress));
+    let mut d = if intermediates::uses_intermediates(options.form, &model) {
+        derive_on_intermediates(model, options, progress)
+    } else {
+        derive_expanded(model, options, progress)?
+    };
+    if let Some(guess) = &options.equilibrium {
+        progress("static equilibrium");
+        d.equilibrium = Some(equilibrium::find(&d.model, &d.kinematics, &d.eom, guess)?);
     }
+    Ok(d)
+}
+
+/// [`derive`] with every expression fully expanded.
+fn derive_expanded(model: Model, options: &Options, progress: &mut dyn FnMut(&str)) -> Result<Derivation, DeriveError> {
     let fallback = (options.form == intermediates::Form::Intermediates).then(|| {
         "the intermediates form needs frames of elementary rotations and no constraints; a model with `small_angles` or `matrix` frames or with `constraints` is derived fully expanded".to_string()
     });
@@ -203,7 +240,7 @@ pub fn derive_with_progress(
     let kinematics = kinematics::derive_with_progress(&model, &mut |what| progress(&format!("kinematics: {what}")));
     let problems = energy::check_reference_points(&model, &kinematics);
     if !problems.is_empty() {
-        return Err(DeriveError { model: model.name.clone(), problems });
+        return Err(DeriveError::Inconsistent { model: model.name.clone(), problems });
     }
     progress("energies");
     let energies = energy::derive(&model, &kinematics);
@@ -214,13 +251,13 @@ pub fn derive_with_progress(
     };
     let constrained = constraints::check_reference(&model);
     if !constrained.is_empty() {
-        return Err(DeriveError { model: model.name.clone(), problems: constrained });
+        return Err(DeriveError::Inconsistent { model: model.name.clone(), problems: constrained });
     }
     if model.constraints.is_some() {
         progress("constraints");
     }
     let reduced = constraints::derive(&model, &kinematics, &eom)
-        .map_err(|problems| DeriveError { model: model.name.clone(), problems })?;
+        .map_err(|problems| DeriveError::Inconsistent { model: model.name.clone(), problems })?;
     let linearized = model.linearize.as_ref().map(|lin| {
         progress("linearization");
         linearize::derive(&model, &kinematics, &eom, lin)

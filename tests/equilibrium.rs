@@ -27,7 +27,24 @@ fn derive(m: Model) -> Derivation {
 }
 
 fn find(d: &Derivation, guess: &[f64]) -> Result<equilibrium::Equilibrium, String> {
-    equilibrium::find(&d.model, &d.kinematics, &d.eom, guess)
+    equilibrium::find(&d.model, &d.kinematics, &d.eom, guess).map_err(|e| e.to_string())
+}
+
+/// The library route: `Options::equilibrium` makes `derive` search and fill it, with
+/// the same result as the search on its own; a failed search is a typed error.
+#[test]
+fn derive_fills_the_equilibrium_of_its_options() {
+    let tau = 0.5 * 2.0 * 9.81 * 0.5;
+    let options = Options { equilibrium: Some(vec![3.0]), ..Options::default() };
+    let d = eomgen::derive(torqued(tau), &options).unwrap();
+    let e = d.equilibrium.as_ref().expect("derive fills the equilibrium");
+    assert_close(e.point[0], 5.0 * std::f64::consts::PI / 6.0, 1e-11, "φ* = 5π/6");
+    assert_eq!(e.point, find(&derive(torqued(tau)), &[3.0]).unwrap().point);
+    let wrong = Options { equilibrium: Some(vec![0.1, 0.2]), ..Options::default() };
+    match eomgen::derive(torqued(tau), &wrong) {
+        Err(eomgen::DeriveError::Equilibrium(equilibrium::Error::GuessLength { expected: 1, found: 2 })) => {}
+        other => panic!("{:?}", other.map(|_| ())),
+    }
 }
 
 #[test]
@@ -151,7 +168,7 @@ fn guesses_are_checked_by_name_and_value() {
         (r#"{"phi": 1"#, "is not JSON"),
     ];
     for (text, want) in errs {
-        let err = equilibrium::parse_guess(&m, text).unwrap_err();
+        let err = equilibrium::parse_guess(&m, text).unwrap_err().to_string();
         assert!(err.contains(want), "{text}: {err}");
     }
 }

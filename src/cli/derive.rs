@@ -118,7 +118,12 @@ pub fn run(args: &Args) -> ExitCode {
         Ok(m) => m,
         Err(e) => return super::fail(&e),
     };
+    let guess = match args.equilibrium.as_deref().map(|g| eomgen::equilibrium::parse_guess(&m, g)).transpose() {
+        Ok(g) => g,
+        Err(e) => return super::fail(&format!("--equilibrium: {e}")),
+    };
     let options = Options {
+        equilibrium: guess,
         method: match args.method {
             Route::Lagrange => Method::Lagrange,
             Route::Projection => Method::Projection,
@@ -135,21 +140,11 @@ pub fn run(args: &Args) -> ExitCode {
     let start = Instant::now();
     let name = m.name.clone();
     let progress = &mut |stage: &str| eprintln!("[{:>6.2} s] {name}: {stage}", start.elapsed().as_secs_f64());
-    let guess = match args.equilibrium.as_deref().map(|g| eomgen::equilibrium::parse_guess(&m, g)).transpose() {
-        Ok(g) => g,
-        Err(e) => return super::fail(&format!("--equilibrium: {e}")),
-    };
-    let mut d = match eomgen::derive_with_progress(m, &options, progress) {
+    let d = match eomgen::derive_with_progress(m, &options, progress) {
         Ok(d) => d,
+        Err(eomgen::DeriveError::Equilibrium(e)) => return super::fail(&format!("--equilibrium: {e}")),
         Err(e) => return super::fail(&e),
     };
-    if let Some(g) = guess {
-        progress("static equilibrium");
-        match eomgen::equilibrium::find(&d.model, &d.kinematics, &d.eom, &g) {
-            Ok(e) => d.equilibrium = Some(e),
-            Err(e) => return super::fail(&format!("--equilibrium: {e}")),
-        }
-    }
     for w in d
         .warnings
         .iter()

@@ -136,7 +136,6 @@ pub(super) fn unicode(c: char) -> String {
     }
 }
 
-
 /// The model name reduced to label-safe characters.
 pub(super) fn label_safe(name: &str) -> String {
     name.chars().map(|c| if c.is_ascii_alphanumeric() || c == '-' || c == '_' { c } else { '-' }).collect()
