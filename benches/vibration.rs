@@ -1,6 +1,7 @@
 //! Benchmarks of issue 16: the frequency response of an n-mass chain (n = 20) at 1,000
 //! frequencies, peaks refined, and the simulation of the planar 10-link pendulum for
-//! 10 s (compiling the evaluator included). The derivations (Symbolica) are set up
+//! 10 s (compiling the evaluator included). The `_dense` FRF benchmarks time the
+//! reference route, `frf::compute_dense`. The derivations (Symbolica) are set up
 //! outside the timed part. `cargo bench --bench vibration`; BENCHMARKS.md has the table.
 
 use divan::Bencher;
@@ -40,21 +41,37 @@ fn chain(n: usize, all: bool) -> eomgen::Derivation {
     eomgen::derive(m, &eomgen::Options::default()).unwrap()
 }
 
-fn frf_bench(b: Bencher, all: bool) {
+fn frf_bench(b: Bencher, all: bool, dense: bool) {
     let d = chain(20, all);
     let plant = frf::plant(&d, &frf::Excitation::Force).unwrap();
     let f = frf::Spec::parse("0.1:20:1000", false, frf::Excitation::Force).unwrap().frequencies();
-    b.bench(|| frf::compute(&plant, &f));
+    if dense {
+        b.bench(|| frf::compute_dense(&plant, &f));
+    } else {
+        b.bench(|| frf::compute(&plant, &f));
+    }
 }
 
-#[divan::bench(sample_count = 10)]
+#[divan::bench(sample_count = 20)]
 fn frf_chain_20_one_output(b: Bencher) {
-    frf_bench(b, false);
+    frf_bench(b, false, false);
+}
+
+#[divan::bench(sample_count = 20)]
+fn frf_chain_20_all_coordinates(b: Bencher) {
+    frf_bench(b, true, false);
+}
+
+/// The reference route (the implementation before this one): nalgebra's LU of the
+/// 20 × 20 dynamic stiffness at every frequency and every refinement step.
+#[divan::bench(sample_count = 5)]
+fn frf_chain_20_one_output_dense(b: Bencher) {
+    frf_bench(b, false, true);
 }
 
 #[divan::bench(sample_count = 5)]
-fn frf_chain_20_all_coordinates(b: Bencher) {
-    frf_bench(b, true);
+fn frf_chain_20_all_coordinates_dense(b: Bencher) {
+    frf_bench(b, true, true);
 }
 
 #[divan::bench(sample_count = 5, sample_size = 1)]

@@ -2,10 +2,15 @@
 //! y = H(iΩ) u of harmonic inputs u e^{iΩt}, at the reference, with the parameter
 //! defaults.
 //!
-//! H(iΩ) = C_meas (iΩ I − A)⁻¹ B + D_meas. With the states [Δq, Δq̇] this is, for each
-//! frequency, one complex solve of the dynamic stiffness (never an inverse):
+//! H(iΩ) = C_meas (iΩ I − A)⁻¹ B + D_meas, solved at each frequency, never inverted.
+//! With the states [Δq, Δq̇] this is one complex solve of the dynamic stiffness
 //!
-//! (K + N − Ω² M + iΩ (C + G)) X = F,  H = (C_q + iΩ C_q̇) X + D_meas.
+//! (K + N − Ω² M + iΩ (C + G)) X = F,  H = (C_q + iΩ C_q̇) X + D_meas,
+//!
+//! half the size of iΩ I − A: one LU factorization per frequency for all inputs, in a
+//! workspace allocated once ([`solve`]); the peaks are refined by Newton's method with
+//! derivatives from the same factorization. The reference route, [`compute_dense`],
+//! solves with nalgebra's LU ([`Plant::response`]) and refines by values alone.
 //!
 //! Input shaping ([`Excitation`]): a harmonic force (the default), an unbalance whose
 //! force amplitude is m_u e Ω² (notes 4.114: the columns scale by Ω²), or a ground
@@ -17,6 +22,10 @@ use nalgebra::{Complex, DMatrix};
 use crate::eval::Env;
 use crate::model::Model;
 use crate::Derivation;
+
+pub mod solve;
+
+use solve::Solver;
 
 /// How the inputs excite the mechanism.
 #[derive(Clone, Debug, PartialEq)]
@@ -175,11 +184,6 @@ impl Plant {
             None
         }
     }
-
-    /// |H_oi| at `f_hz` (∞ where singular).
-    fn magnitude(&self, o: usize, i: usize, f_hz: f64) -> f64 {
-        self.response(2.0 * std::f64::consts::PI * f_hz).map_or(f64::INFINITY, |h| h[(o, i)].norm())
-    }
 }
 
 /// A local maximum of one magnitude curve.
@@ -212,16 +216,32 @@ pub struct Frf {
     pub peaks: Vec<Peak>,
 }
 
-/// The frequency response of `plant` at `frequencies_hz`.
+/// The frequency response of `plant` at `frequencies_hz`: one LU factorization of the
+/// dynamic stiffness per frequency for all inputs ([`solve`]), then the peaks of every
+/// curve refined by Newton's method.
 pub fn compute(plant: &Plant, frequencies_hz: &[f64]) -> Frf {
+    compute_by(Solver::new(plant), frequencies_hz)
+}
+
+/// The same by the reference route: a dense LU solve of the dynamic stiffness
+/// ([`Plant::response`]) at every frequency and refinement step. Slower; for checks.
+pub fn compute_dense(plant: &Plant, frequencies_hz: &[f64]) -> Frf {
+    compute_by(Solver::dense(plant), frequencies_hz)
+}
+
+fn compute_by(mut solver: Solver, frequencies_hz: &[f64]) -> Frf {
+    let plant = solver.plant();
     let (no, ni) = (plant.outputs.len(), plant.inputs.len());
     let mut magnitude = vec![vec![Vec::with_capacity(frequencies_hz.len()); ni]; no];
     let mut phase = vec![vec![Vec::with_capacity(frequencies_hz.len()); ni]; no];
+    let mut h = vec![Complex::new(0.0, 0.0); no * ni];
     for &f in frequencies_hz {
-        let h = plant.response(2.0 * std::f64::consts::PI * f);
+        if !solver.all(2.0 * std::f64::consts::PI * f, &mut h) {
+            h.fill(Complex::new(f64::INFINITY, 0.0));
+        }
         for o in 0..no {
             for i in 0..ni {
-                let v = h.as_ref().map_or(Complex::new(f64::INFINITY, 0.0), |h| h[(o, i)]);
+                let v = h[o * ni + i];
                 magnitude[o][i].push(v.norm());
                 phase[o][i].push(v.im.atan2(v.re).to_degrees());
             }
@@ -237,7 +257,12 @@ pub fn compute(plant: &Plant, frequencies_hz: &[f64]) -> Frf {
             for k in 1..g.len().saturating_sub(1) {
                 if g[k].is_finite() && g[k] > g[k - 1] && g[k] >= g[k + 1] {
                     let fk = |j: usize| (frequencies_hz[j], g[j]);
-                    let (f, m) = refine(|f| plant.magnitude(o, i, f), fk(k - 1), fk(k), fk(k + 1));
+                    let newton =
+                        if solver.is_dense() { None } else { newton(&mut solver, o, i, fk(k - 1), fk(k), fk(k + 1)) };
+                    let (f, m) = newton.unwrap_or_else(|| {
+                        let curve = |f: f64| solver.magnitude(2.0 * std::f64::consts::PI * f, o, i);
+                        refine(curve, fk(k - 1), fk(k), fk(k + 1))
+                    });
                     peaks.push(Peak { output: o, input: i, frequency_hz: f, magnitude: m });
                 }
             }
@@ -264,11 +289,63 @@ fn unwrap_degrees(p: &mut [f64]) {
     }
 }
 
+/// The maximum of |H_oi| near the grid maximum `(fm, gm)` between `fa` and `fb` (Hz):
+/// Newton's method for the minimum of 1/|H|² over u = Ω² (a parabola for a single-mass
+/// oscillator, so one step is exact there; near a mode of a chain it nearly is), kept
+/// inside the bracket by bisection on the sign of the slope. It stops as soon as the
+/// step falls below 1e-9 Ω: convergence is quadratic (the error after a step of δ is
+/// ~δ²/(DΩ) for a mode of damping D), so that step's end is the peak to rounding, and
+/// |H| there is the Taylor expansion of |H|² to second order (an error ~(δ/DΩ)³), no
+/// further solve. Typically three solves per peak. (argmax, max), or `None` if it does
+/// not end at least as high as the grid maximum (then [`refine`] takes over).
+fn newton(
+    s: &mut Solver,
+    o: usize,
+    i: usize,
+    (fa, _): (f64, f64),
+    (fm, gm): (f64, f64),
+    (fb, _): (f64, f64),
+) -> Option<(f64, f64)> {
+    let tau = 2.0 * std::f64::consts::PI;
+    let (mut a, mut b, mut w) = (tau * fa, tau * fb, tau * fm);
+    let mut best = (w, gm);
+    for _ in 0..60 {
+        let slope = s.slope(w, o, i)?;
+        if slope.magnitude > best.1 {
+            best = (w, slope.magnitude);
+        }
+        // with g = |H|² and F1 = g'/g, F2 = g''/g (in Ω): d(1/g)/du over d²(1/g)/du²
+        let (f1, f2) = (slope.first, slope.second);
+        if f1 > 0.0 {
+            a = w;
+        } else {
+            b = w;
+        }
+        let curvature = 2.0 * f1 * f1 - f2 + f1 / w;
+        let next = (w * w + 2.0 * w * f1 / curvature).sqrt();
+        if curvature > 0.0 && (next - w).abs() <= 1e-9 * w {
+            let dw = next - w;
+            let m = slope.magnitude * (1.0 + f1 * dw + 0.5 * f2 * dw * dw).max(0.0).sqrt();
+            return (m >= gm).then_some((next / tau, m));
+        }
+        w = if curvature > 0.0 && next > a && next < b { next } else { 0.5 * (a + b) };
+        if b - a <= 1e-13 * w {
+            break;
+        }
+    }
+    (best.1 > gm).then_some((best.0 / tau, best.1))
+}
+
 /// The maximum of `g` near the grid maximum `(xm, gm)` between `(xa, ga)` and
 /// `(xb, gb)`: successive parabolic interpolation of 1/g² over x² (exact in one step for
 /// a single-mass oscillator, where 1/|H|² is a parabola in Ω²), safeguarded by
 /// golden-section steps; (argmax, max).
-fn refine(g: impl Fn(f64) -> f64, (xa, ga): (f64, f64), (xm, gm): (f64, f64), (xb, gb): (f64, f64)) -> (f64, f64) {
+fn refine(
+    mut g: impl FnMut(f64) -> f64,
+    (xa, ga): (f64, f64),
+    (xm, gm): (f64, f64),
+    (xb, gb): (f64, f64),
+) -> (f64, f64) {
     let inv = |v: f64| 1.0 / (v * v);
     let (mut x1, mut x2, mut x3) = (xa, xm, xb);
     let (mut p1, mut p2, mut p3) = (inv(ga), inv(gm), inv(gb));

@@ -178,9 +178,20 @@ fn mdof_chain_equals_direct_complex_solve_and_peaks_at_damped_frequencies() {
             }
         }
     }
-    // every curve peaks once per mode, at the damped natural frequency |Im λ| / 2π to
-    // within the mode's half-power half-width D·f (non-proportional damping and the
-    // neighbouring modes shift a peak by a fraction of that)
+    // Every curve peaks once per mode, near the damped natural frequency |Im λ| / 2π
+    // (within the half-power half-width D·f: non-proportional damping and the
+    // neighbouring modes shift a peak by O(D²) of f), and exactly at the maximum of the
+    // direct solve above: a golden-section search on its values, to 1e-8.
+    let y_of = |o: usize, i: usize, f: f64| -> f64 {
+        let w = 2.0 * PI * f;
+        let z = DMatrix::from_fn(3, 3, |i, j| Complex::new(k[(i, j)] - w * w * m[(i, j)], w * c[(i, j)]));
+        let mut e = DMatrix::<Complex<f64>>::zeros(3, 1);
+        e[i] = Complex::new(1.0, 0.0);
+        let x = z.lu().solve(&e).unwrap();
+        let iw = Complex::new(0.0, w);
+        [x[2], (iw * 5.0 + 1000.0) * x[0], iw * iw * x[0]][o].norm()
+    };
+    let ratio = grid_ratio(&r);
     let n = d.numeric.as_ref().unwrap();
     let mut modes: Vec<(f64, f64)> =
         n.poles.iter().filter(|p| p.im > 0.0).map(|p| (p.im / (2.0 * PI), -p.re / p.re.hypot(p.im))).collect();
@@ -195,6 +206,11 @@ fn mdof_chain_equals_direct_complex_solve_and_peaks_at_damped_frequencies() {
                 assert!(
                     (p - fd).abs() < dd * fd,
                     "output {o}, input {i}: peak {p} Hz vs damped natural frequency {fd} Hz"
+                );
+                let golden = golden_max(|f| y_of(o, i, f), p / ratio, p * ratio);
+                assert!(
+                    (p - golden).abs() <= 1e-8 * golden,
+                    "output {o}, input {i}: peak {p} Hz vs golden section {golden} Hz"
                 );
             }
         }
@@ -270,4 +286,262 @@ fn pgfplots_figure_compiles() {
         .unwrap();
     assert!(out.status.success(), "pdflatex failed:\n{}", String::from_utf8_lossy(&out.stdout));
     assert!(dir.join("chain.pdf").exists());
+}
+
+/// H of the three-mass chain by a dense complex solve of (iΩ I − A) x = B with A, B of
+/// the derivation and C_meas, D_meas written from the model's outputs (x3, the ground
+/// force k1 x1 + c1 ẋ1, the acceleration a1 of mass 1, which feeds F1 through).
+fn chain_state_space_response(d: &eomgen::Derivation, w: f64) -> DMatrix<Complex<f64>> {
+    let (m1, k1, k2, k3, c1) = (1.0, 1000.0, 500.0, 800.0, 5.0);
+    let (a, b) = d.numeric.as_ref().unwrap().state_space.clone().unwrap();
+    #[rustfmt::skip]
+    let cm = DMatrix::from_row_slice(3, 6, &[
+        0.0, 0.0, 1.0, 0.0, 0.0, 0.0,
+        k1, 0.0, 0.0, c1, 0.0, 0.0,
+        -(k1 + k2 + k3) / m1, k2 / m1, k3 / m1, -c1 / m1, 0.0, 0.0,
+    ]);
+    let mut dm = DMatrix::zeros(3, 3);
+    dm[(2, 0)] = 1.0 / m1;
+    let z = DMatrix::from_fn(6, 6, |i, j| Complex::new(-a[(i, j)], if i == j { w } else { 0.0 }));
+    let bc = b.map(|v| Complex::new(v, 0.0));
+    let lu = z.clone().lu();
+    let mut x = lu.solve(&bc).unwrap();
+    // One step of iterative refinement: the plain LU of iΩ I − A errs relative to the
+    // largest entry of a column (x3 / F2 at 29 Hz by 2e-10 of itself, 1e-4 of x1 / F1).
+    let residual = &bc - &z * &x;
+    x += lu.solve(&residual).unwrap();
+    cm.map(|v| Complex::new(v, 0.0)) * x + dm.map(|v| Complex::new(v, 0.0))
+}
+
+#[test]
+fn lu_route_equals_dense_state_space_solve_at_every_frequency() {
+    let d = example("three_mass_chain");
+    let r = response(&d, Excitation::Force, "0.5:40:300");
+    for (n, f) in r.frequencies_hz.iter().enumerate() {
+        let y = chain_state_space_response(&d, 2.0 * PI * f);
+        for o in 0..3 {
+            for i in 0..3 {
+                let (mag, ph) = (r.magnitude[o][i][n], r.phase_deg[o][i][n].to_radians());
+                let got = Complex::new(mag * ph.cos(), mag * ph.sin());
+                let want = y[(o, i)];
+                assert!((got - want).norm() <= 1e-10 * want.norm(), "f = {f}, output {o}, input {i}: {got} vs {want}");
+            }
+        }
+    }
+}
+
+/// A 20-mass chain as a numeric plant, with non-trivial outputs: the 20 displacements,
+/// a spring force, a damper force and a feedthrough.
+fn numeric_chain(n: usize) -> frf::Plant {
+    let m = DMatrix::from_fn(n, n, |i, j| if i == j { 1.0 + 0.1 * (i + 1) as f64 } else { 0.0 });
+    let band = |s: f64| {
+        DMatrix::from_fn(n, n, |i, j| match (i as i64 - j as i64).abs() {
+            0 if i + 1 < n => 2.0 * s,
+            0 => s,
+            1 => -s,
+            _ => 0.0,
+        })
+    };
+    let (k, c) = (band(1000.0), band(0.5));
+    let mut f = DMatrix::zeros(n, 1);
+    f[0] = 1.0;
+    let no = n + 2;
+    let mut cq = DMatrix::zeros(no, n);
+    let mut cv = DMatrix::zeros(no, n);
+    let mut dm = DMatrix::zeros(no, 1);
+    for i in 0..n {
+        cq[(i, i)] = 1.0;
+    }
+    (cq[(n, 0)], cq[(n, 1)]) = (1000.0, -1000.0);
+    (cv[(n + 1, 0)], cv[(n + 1, 1)]) = (0.5, -0.5);
+    dm[(n + 1, 0)] = 0.25;
+    let outputs = (0..no).map(|i| format!("y{i}")).collect();
+    frf::Plant::new(m, c, k, f, cq, cv, dm, vec!["F".into()], outputs)
+}
+
+#[test]
+fn lu_route_equals_dense_route_on_a_20_mass_chain() {
+    let p = numeric_chain(20);
+    let f = Spec::parse("0.1:20:400", false, Excitation::Force).unwrap().frequencies();
+    let (fast, dense) = (frf::compute(&p, &f), frf::compute_dense(&p, &f));
+    for o in 0..p.outputs.len() {
+        for (n, fr) in f.iter().enumerate() {
+            let (a, b) = (fast.magnitude[o][0][n], dense.magnitude[o][0][n]);
+            assert!((a - b).abs() <= 1e-10 * b, "output {o}, f = {fr}: {a} vs {b}");
+            let (a, b) = (fast.phase_deg[o][0][n], dense.phase_deg[o][0][n]);
+            assert!((a - b).abs() <= 1e-8, "output {o}, f = {fr}: phase {a} vs {b}");
+        }
+    }
+    assert_eq!(fast.peaks.len(), dense.peaks.len());
+    assert!(fast.peaks.len() > 200, "{}", fast.peaks.len());
+    // The dense route refines by values of |H| alone, so its maximiser is known only to
+    // where |H| changes by rounding: (κ/2) δ² ≈ 1e-16 for a relative offset δ and the
+    // relative curvature κ = −f² |H|'' / |H|. Nearly flat curves (the damper force plus
+    // the feedthrough, κ ≈ 1e-5) thus leave δ up to ~1e-5; the sharp resonances 1e-8.
+    let mut worst = (0.0f64, 0.0f64);
+    for (a, b) in fast.peaks.iter().zip(&dense.peaks) {
+        assert_eq!((a.output, a.input), (b.output, b.input));
+        let hm = |f: f64| p.response(2.0 * PI * f).unwrap()[(a.output, 0)].norm();
+        let (f0, h) = (a.frequency_hz, 1e-4 * a.frequency_hz);
+        let kappa = -(hm(f0 + h) - 2.0 * hm(f0) + hm(f0 - h)) / (h * h) * f0 * f0 / a.magnitude;
+        let delta = (a.frequency_hz - b.frequency_hz).abs() / b.frequency_hz;
+        assert!(
+            delta <= 1e-8 || 0.5 * kappa.abs() * delta * delta <= 1e-14,
+            "output {}: peak {} Hz vs {} Hz (κ = {kappa:e})",
+            a.output,
+            a.frequency_hz,
+            b.frequency_hz
+        );
+        // and the Newton maximum is at least as high as the dense route's
+        assert!(a.magnitude >= b.magnitude * (1.0 - 1e-13), "output {}: {} < {}", a.output, a.magnitude, b.magnitude);
+        worst.0 = worst.0.max(delta);
+        worst.1 = worst.1.max((a.magnitude - b.magnitude).abs() / b.magnitude);
+    }
+    eprintln!("peaks: worst relative frequency difference {:e}, magnitude {:e}", worst.0, worst.1);
+    assert!(worst.1 <= 1e-12, "{worst:?}");
+}
+
+/// The three-mass chain of notes 5.3 with Rayleigh damping C = αM + βK (dampers to the
+/// ground and parallel to the springs), so that the undamped modes φ_k decouple it
+/// (notes ch. 5). The single input u acts as the force M Σ_k φ_k u, and the outputs are
+/// the modal coordinates η_k = φ_kᵀ M x, then x1, x2, x3: with mass-normalised φ,
+/// η_k / u = 1 / (ω_k² − Ω² + 2 i D_k ω_k Ω) exactly, one mode alone (notes 4.4.1).
+fn rayleigh_chain(alpha: f64, beta: f64) -> (String, DMatrix<f64>) {
+    let (m, _, k) = chain_matrices();
+    let mh = m.map(|v| if v > 0.0 { 1.0 / v.sqrt() } else { 0.0 });
+    let e = (&mh * k * &mh).symmetric_eigen();
+    let mut order: Vec<usize> = (0..3).collect();
+    order.sort_by(|a, b| e.eigenvalues[*a].total_cmp(&e.eigenvalues[*b]));
+    let phi = DMatrix::from_fn(3, 3, |j, q| (&mh * &e.eigenvectors)[(j, order[q])]);
+    let g = &m * phi.column_sum();
+    let force = |j: usize| format!(r#"{{"force": ["{:.17}*u", "0", "0"], "body": "mass{}"}}"#, g[j], j + 1);
+    let eta = |q: usize| {
+        let terms: Vec<String> = (0..3).map(|j| format!("{:.17}*x{}", m[(j, j)] * phi[(j, q)], j + 1)).collect();
+        format!(r#""eta{}": "{}""#, q + 1, terms.join(" + "))
+    };
+    let json = format!(
+        r#"{{"name": "rayleigh_chain", "coordinates": ["x1", "x2", "x3"],
+        "parameters": {{"m1": 1, "m2": 2, "m3": 1.5, "k1": 1000, "k2": 500, "k3": 800, "alpha": {alpha}, "beta": {beta}}},
+        "inputs": ["u"],
+        "bodies": [{{"name": "mass1", "mass": "m1", "position": ["x1", "0", "0"]}},
+                   {{"name": "mass2", "mass": "m2", "position": ["x2", "0", "0"]}},
+                   {{"name": "mass3", "mass": "m3", "position": ["x3", "0", "0"]}}],
+        "potential": ["1/2*k1*x1^2", "1/2*k2*(x2 - x1)^2", "1/2*k3*(x3 - x1)^2"],
+        "dissipation": ["1/2*alpha*(m1*x1_dot^2 + m2*x2_dot^2 + m3*x3_dot^2)",
+                        "1/2*beta*(k1*x1_dot^2 + k2*(x2_dot - x1_dot)^2 + k3*(x3_dot - x1_dot)^2)"],
+        "forces": [{}, {}, {}],
+        "linearize": {{"point": {{"x1": "0", "x2": "0", "x3": "0"}}}},
+        "outputs": {{{}, {}, {}, "x1": "x1", "x2": "x2", "x3": "x3"}}}}"#,
+        force(0),
+        force(1),
+        force(2),
+        eta(0),
+        eta(1),
+        eta(2)
+    );
+    (json, phi)
+}
+
+/// (ω_k, D_k) from the derivation's poles λ = −D ω ± i ω sqrt(1 − D²), ascending.
+fn modes_from_poles(d: &eomgen::Derivation) -> Vec<(f64, f64)> {
+    let n = d.numeric.as_ref().unwrap();
+    let mut modes: Vec<(f64, f64)> =
+        n.poles.iter().filter(|p| p.im > 0.0).map(|p| (p.re.hypot(p.im), -p.re / p.re.hypot(p.im))).collect();
+    modes.sort_by(|a, b| a.0.total_cmp(&b.0));
+    modes
+}
+
+/// The maximiser of `h` on [a, b] by golden-section search on values alone, an
+/// independent check of the library's Newton refinement. Its error is where h changes by
+/// rounding: δ ≈ sqrt(2ε/κ) ≈ 2e-10 for a resonance of D = 0.02 (κ ≈ 1/D²).
+fn golden_max(h: impl Fn(f64) -> f64, mut a: f64, mut b: f64) -> f64 {
+    let r = (5f64.sqrt() - 1.0) / 2.0;
+    let (mut c, mut d) = (b - r * (b - a), a + r * (b - a));
+    let (mut hc, mut hd) = (h(c), h(d));
+    while b - a > 1e-14 * b {
+        if hc > hd {
+            (b, d, hd) = (d, c, hc);
+            c = b - r * (b - a);
+            hc = h(c);
+        } else {
+            (a, c, hc) = (c, d, hd);
+            d = a + r * (b - a);
+            hd = h(d);
+        }
+    }
+    0.5 * (a + b)
+}
+
+/// The grid's ratio of neighbouring frequencies, `FMIN:FMAX:N` logarithmic.
+fn grid_ratio(r: &frf::Frf) -> f64 {
+    r.frequencies_hz[1] / r.frequencies_hz[0]
+}
+
+#[test]
+fn mdof_peaks_at_the_damped_natural_frequencies() {
+    let (alpha, beta) = (0.4, 4e-4);
+    let (json, phi) = rayleigh_chain(alpha, beta);
+    let d = derive(&json);
+    // ω_k and D_k from the eigenvalues of the derivation's state matrix
+    let modes = modes_from_poles(&d);
+    assert_eq!(modes.len(), 3);
+    let r = response(&d, Excitation::Force, "1:20:150");
+    let peaks = |o: usize| -> Vec<f64> { r.peaks.iter().filter(|p| p.output == o).map(|p| p.frequency_hz).collect() };
+    // The direct solve of the chain written here (notes 5.3, C = αM + βK), input M Σ φ_k.
+    let (m, _, k) = chain_matrices();
+    let c = &m * alpha + &k * beta;
+    let g = &m * phi.column_sum();
+    let x_of = |f: f64| -> nalgebra::DVector<Complex<f64>> {
+        let w = 2.0 * PI * f;
+        let z = DMatrix::from_fn(3, 3, |i, j| Complex::new(k[(i, j)] - w * w * m[(i, j)], w * c[(i, j)]));
+        z.lu().solve(&g.map(|v| Complex::new(v, 0.0))).unwrap()
+    };
+    let eta_of = |q: usize, f: f64| -> f64 {
+        let x = x_of(f);
+        (0..3).map(|j| x[j] * (m[(j, j)] * phi[(j, q)])).sum::<Complex<f64>>().norm()
+    };
+    let ratio = grid_ratio(&r);
+    // The modal coordinate η_k is the single-mode oscillator: its one peak lies at
+    // ω_k sqrt(1 − 2 D_k²) (4.4.1), below ω_d = ω_k sqrt(1 − D_k²) by D_k²/2 to first
+    // order; to 2e-8, and to the golden-section maximum of the direct solve to 1e-8.
+    for (q, (w, dd)) in modes.iter().enumerate() {
+        let p = peaks(q);
+        let exact = w * (1.0 - 2.0 * dd * dd).sqrt() / (2.0 * PI);
+        assert_eq!(p.len(), 1, "eta{}: {p:?}", q + 1);
+        assert!((p[0] - exact).abs() <= 2e-8 * exact, "eta{}: peak {} Hz vs {exact} Hz", q + 1, p[0]);
+        let golden = golden_max(|f| eta_of(q, f), p[0] / ratio, p[0] * ratio);
+        assert!((p[0] - golden).abs() <= 1e-8 * golden, "eta{}: peak {} Hz vs golden section {golden} Hz", q + 1, p[0]);
+    }
+    // A displacement x_j = Σ_k φ_jk η_k sees every mode. Near mode k the others add a
+    // nearly constant background b_k = Σ_{l≠k} φ_jl / (ω_l² − ω_k²); with a_k = φ_jk and
+    // β = ω_k² b_k / a_k, maximising |a_k / (ω_k² − Ω² + 2iD_kω_kΩ) + b_k| gives, to
+    // second order in D_k, f_peak = f_d (1 − (1/2 + 2β) D_k²), f_d = ω_k sqrt(1 − D_k²) / 2π.
+    // The terms left out are relative (2βD_k)² (≤ 2 % here) and the damping of the
+    // other modes: 5 % of the shift. Sharp: the golden-section maximum, to 1e-8.
+    for j in 0..3 {
+        let all = peaks(3 + j);
+        // two antiresonances between modes 2 and 3 can make a fourth, flat local maximum
+        assert!(all.len() >= 3, "x{}: {all:?}", j + 1);
+        for (kk, (w, dd)) in modes.iter().enumerate() {
+            let fd = w * (1.0 - dd * dd).sqrt() / (2.0 * PI);
+            let p = *all.iter().min_by(|a, b| (*a - fd).abs().total_cmp(&(*b - fd).abs())).unwrap();
+            let background: f64 = (0..3).filter(|l| *l != kk).map(|l| phi[(j, l)] / (modes[l].0.powi(2) - w * w)).sum();
+            let beta = w * w * background / phi[(j, kk)];
+            let shift = (0.5 + 2.0 * beta) * dd * dd;
+            let got = 1.0 - p / fd;
+            assert!(
+                (got - shift).abs() <= 0.05 * shift.abs(),
+                "x{}, mode {}: peak {p} Hz, f_d = {fd} Hz: shift {got:e}, predicted (1/2 + 2β) D² = {shift:e}",
+                j + 1,
+                kk + 1
+            );
+            let golden = golden_max(|f| x_of(f)[j].norm(), p / ratio, p * ratio);
+            assert!(
+                (p - golden).abs() <= 1e-8 * golden,
+                "x{}, mode {}: peak {p} Hz vs golden section {golden} Hz",
+                j + 1,
+                kk + 1
+            );
+        }
+    }
 }
