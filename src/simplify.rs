@@ -58,7 +58,7 @@ pub fn present(a: &Atom) -> Expr {
     for t in ts {
         let Term { coef, factors } = split(t);
         let (rates, rest): (Vec<Expr>, Vec<Expr>) = factors.into_iter().partition(is_rate_factor);
-        let c = join(coef, rest);
+        let c = coefficient(coef, rest);
         match index.get(&rates) {
             Some(&g) => groups[g].1.push(c),
             None => {
@@ -72,7 +72,7 @@ pub fn present(a: &Atom) -> Expr {
     }
     let mut terms: Vec<Expr> = Vec::new();
     for (rates, cs) in groups {
-        let coef = if cs.len() == 1 { cas::to_expr(&cas::to_atom(&cs[0])) } else { factor_expr(&Expr::Add(cs)) };
+        let coef = if cs.len() == 1 { cs.into_iter().next().unwrap() } else { factor_expr(&Expr::Add(cs)) };
         match product(coef, rates) {
             // A sum of terms without velocities stays flat in the outer sum.
             Expr::Add(inner) => terms.extend(inner),
@@ -86,11 +86,28 @@ pub fn present(a: &Atom) -> Expr {
     }
 }
 
+/// A term's coefficient without its velocity factors, in the canonical form that a
+/// round trip through the computer algebra would give: the term was canonical, and
+/// leaving factors out of a sorted product keeps it sorted (the velocity factors are
+/// symbols and their powers, so no sign of a sum factor moves).
+fn coefficient(coef: (i128, i128), mut rest: Vec<Expr>) -> Expr {
+    match (coef, rest.len()) {
+        ((n, d), 0) => Expr::Num(n, d),
+        ((1, 1), 1) => rest.pop().expect("one factor"),
+        ((1, 1), _) => Expr::Mul(rest),
+        _ => join(coef, rest),
+    }
+}
+
 /// A sum with its common factor taken out (`l1*l2*(m2 + m3)`), where that prints
 /// shorter; other expressions as they are. Small cofactors are factored further by
 /// Symbolica.
+///
+/// `e` is a sum of distinct canonical terms (the coefficients of one velocity product),
+/// so sorting its terms gives the computer algebra's canonical form.
 fn factor_expr(e: &Expr) -> Expr {
-    let plain = cas::to_expr(&cas::to_atom(e));
+    let mut plain = e.clone();
+    plain.canonical_order();
     let Expr::Add(ts) = &plain else { return plain };
     let Some((common, rest)) = content(ts) else {
         return factor_small(&plain).unwrap_or(plain);
@@ -302,8 +319,27 @@ fn add(a: &Expr, b: &Expr) -> Expr {
 /// (expanded, so `th1 - (th1 + th2)` is `-th2`) and the parity applied where the
 /// argument reads negative: `cos(-x) = cos(x)`, `sin(-x) = -sin(x)`. Returns the
 /// factor and whether the term's sign flips.
+///
+/// The normal form is a round trip through the computer algebra; the same few
+/// arguments (`phi1 - phi2`, ...) come back for every pair of terms that combines, so
+/// each distinct argument is normalised once per thread.
 fn trig_of(f: Func, x: &Expr) -> (Expr, bool) {
-    let arg = cas::to_expr(&cas::expand(&cas::to_atom(x)));
+    thread_local! {
+        static NORMAL: std::cell::RefCell<HashMap<Expr, Expr>> = std::cell::RefCell::new(HashMap::new());
+    }
+    let cached = NORMAL.with(|c| c.borrow().get(x).cloned());
+    let arg = cached.unwrap_or_else(|| {
+        let arg = cas::to_expr(&cas::expand(&cas::to_atom(x)));
+        NORMAL.with(|c| {
+            let mut c = c.borrow_mut();
+            // A bound on the memory of a long-lived process; the table refills.
+            if c.len() >= 1 << 16 {
+                c.clear();
+            }
+            c.insert(x.clone(), arg.clone());
+        });
+        arg
+    });
     let negative = match &arg {
         Expr::Add(ts) => ts.first().is_some_and(Expr::is_negative),
         other => other.is_negative(),

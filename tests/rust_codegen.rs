@@ -44,7 +44,13 @@ fn docs() -> Vec<Doc> {
     let mut zero = by_name("circular_particle");
     zero.name = "zero_defaults".into();
     zero.parameters.iter_mut().for_each(|(_, v)| *v = 0.0);
-    let extra = [renamed_chain(by_name("three_mass_chain")), bare(by_name("spring_mass_damper")), tv, zero];
+    let extra = [
+        renamed_chain(by_name("three_mass_chain")),
+        bare(by_name("spring_mass_damper")),
+        tv,
+        zero,
+        array_edge(by_name("spring_mass_damper")),
+    ];
     docs.extend(extra);
     // A spatial chain on named intermediates (issue 14): `let` lines shared by M and h.
     let chain = eomgen::model::from_str(&eomgen::generators::spatial_chain(2)).unwrap();
@@ -142,6 +148,24 @@ fn bare(doc: Doc) -> Doc {
     doc.description.clear();
     doc.parameters.clear();
     doc.bodies.clear();
+    doc
+}
+
+/// spring_mass_damper with extra parameters such that `Params::to_array`'s literal is
+/// 62 characters, whose items are 60: the widest that rustfmt keeps on one line (it
+/// applies `array_width` to the items without the brackets; the emitter once broke it).
+fn array_edge(mut doc: Doc) -> Doc {
+    doc.name = "array_edge".into();
+    let width = |d: &Doc| d.parameters.iter().map(|(n, _)| format!("self.{n}")).collect::<Vec<_>>().join(", ").len();
+    let mut i = 0;
+    // Each `pN` adds 9 characters, the last parameter `p` + padding 8 + its length.
+    while width(&doc) + 9 <= 52 {
+        doc.parameters.push((format!("p{i}"), 1.0));
+        i += 1;
+    }
+    let pad = 52 - width(&doc);
+    doc.parameters.push((format!("p{}", "x".repeat(pad)), 1.0));
+    assert_eq!(width(&doc), 60);
     doc
 }
 

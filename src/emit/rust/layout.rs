@@ -4,11 +4,12 @@
 use super::*;
 
 /// `head` + an array literal of `items` + `tail`, at `indent` columns: on one line if
-/// it fits (and the literal is at most `array_width`), else filled line by line if all
-/// items are short, else one item per line.
+/// it fits (and the items with their separators, without the brackets, are at most
+/// `array_width`: rustfmt keeps `[self.g, self.m1, …, self.l3]`, 62 characters), else
+/// filled line by line if all items are short, else one item per line.
 pub(super) fn array(head: &str, items: &[String], tail: &str, indent: usize) -> String {
     let one = format!("[{}]", items.join(", "));
-    if one.len() <= ARRAY_WIDTH && indent + head.len() + one.len() + tail.len() <= MAX_WIDTH {
+    if one.len() - 2 <= ARRAY_WIDTH && indent + head.len() + one.len() + tail.len() <= MAX_WIDTH {
         return format!("{head}{one}{tail}");
     }
     let inner = " ".repeat(indent + 4);
