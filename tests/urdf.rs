@@ -9,6 +9,7 @@ use std::path::Path;
 
 use eomgen::eval::Env;
 use eomgen::import::urdf;
+use eomgen::intermediates::Form;
 use eomgen::model::{self, Model};
 
 fn data(name: &str) -> std::path::PathBuf {
@@ -60,34 +61,184 @@ fn ur5_import_is_deterministic() {
 #[test]
 fn ur5_mass_matrix_and_h_match_pinocchio() {
     let (m, _) = ur5();
-    let k = eomgen::kinematics::derive(&m);
-    let e = eomgen::energy::derive(&m, &k);
-    let eom = eomgen::lagrange::derive(&m, &k, &e);
+    for form in [Form::Expanded, Form::Intermediates] {
+        let (abs, rel) = matches_pinocchio(&m, "ur5_pinocchio.json", form, 1e-10);
+        eprintln!("UR5 ({form:?}): largest difference from Pinocchio: {abs:.1e}, relative {rel:.1e}");
+    }
+}
+
+/// The UR5 with its angles as written (1.57079632679, not pi/2): M and h are Pinocchio's
+/// to 1e-13. The 1e-10 of the default import is the 4.9e-12 rad by which pi/2 differs
+/// from the file's 1.57079632679.
+#[test]
+fn ur5_with_angles_as_written_matches_pinocchio_to_rounding() {
+    let as_written = urdf::Options { exact_right_angles: false };
+    let i = urdf::import_file_with(&data("ur5_robot.urdf"), &as_written).unwrap_or_else(|e| panic!("{e}"));
+    assert!(i.json.contains("\"pitch_shoulder_lift_joint\": 1.57079632679"), "{}", i.json);
+    let m = model::from_str(&i.json).unwrap_or_else(|e| panic!("{e}\n{}", i.json));
+    for form in [Form::Expanded, Form::Intermediates] {
+        let (abs, rel) = matches_pinocchio(&m, "ur5_pinocchio.json", form, 1e-13);
+        eprintln!("UR5 as written ({form:?}): largest difference from Pinocchio: {abs:.1e}, relative {rel:.1e}");
+    }
+    let i = urdf::import_file_with(&data("general_axes_mimic.urdf"), &as_written).unwrap();
+    let m = model::from_str(&i.json).unwrap_or_else(|e| panic!("{e}\n{}", i.json));
+    let (abs, rel) = matches_pinocchio(&m, "general_axes_mimic_pinocchio.json", Form::Intermediates, 1e-13);
+    eprintln!("general axes and mimic as written: largest difference from Pinocchio: {abs:.1e}, relative {rel:.1e}");
+}
+
+/// M and h of `m` against a reference JSON of benches/pinocchio_urdf.py at its 20
+/// states, per entry `tol` (relative above 1); joints matched to coordinates by name. `form`: the expanded
+/// route (kinematics, energies, Lagrange on expanded expressions) or the named
+/// intermediates (the route the CLI takes for these robots, evaluated in order).
+/// Returns the largest difference, absolute and relative (to max(1, |entry|)).
+fn matches_pinocchio(m: &Model, reference: &str, form: Form, tol: f64) -> (f64, f64) {
+    let (eom, intermediates) = match form {
+        Form::Expanded => {
+            let k = eomgen::kinematics::derive(m);
+            let e = eomgen::energy::derive(m, &k);
+            (eomgen::lagrange::derive(m, &k, &e), Vec::new())
+        }
+        _ => {
+            let d = eomgen::derive(m.clone(), &eomgen::Options { form, ..Default::default() }).unwrap();
+            assert!(!d.intermediates.is_empty());
+            (d.eom, d.intermediates)
+        }
+    };
     let reference: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(data("ur5_pinocchio.json")).unwrap()).unwrap();
+        serde_json::from_str(&std::fs::read_to_string(data(reference)).unwrap()).unwrap();
+    let joints: Vec<String> =
+        reference["joints"].as_array().unwrap().iter().map(|j| urdf::identifier(j.as_str().unwrap())).collect();
+    assert_eq!(joints, m.coordinates, "the reference's joints are the model's coordinates, in order");
     let states = reference["states"].as_array().unwrap();
     assert_eq!(states.len(), 20);
-    let mut worst = 0f64;
+    let n = m.coordinates.len();
+    let (mut worst, mut worst_rel) = (0f64, 0f64);
     for s in states {
-        let mut env = Env::defaults(&m);
+        let mut env = Env::defaults(m);
         for (i, q) in m.coordinates.iter().enumerate() {
             env.set(q, s["q"][i].as_f64().unwrap());
             env.set(&Model::velocity(q), s["v"][i].as_f64().unwrap());
         }
-        for i in 0..6 {
+        for (name, a) in &intermediates {
+            let v = env.num(a);
+            env.set(name, v);
+        }
+        for i in 0..n {
             let h = env.num(&eom.h[i]);
             let h_ref = s["h"][i].as_f64().unwrap();
             worst = worst.max((h - h_ref).abs());
-            common::assert_close(h, h_ref, 1e-10, &format!("h[{i}]"));
-            for j in 0..6 {
+            worst_rel = worst_rel.max((h - h_ref).abs() / h_ref.abs().max(1.0));
+            common::assert_close(h, h_ref, tol, &format!("h[{i}]"));
+            for j in 0..n {
                 let mij = env.num(&eom.mass_matrix[i][j]);
                 let r = s["M"][i][j].as_f64().unwrap();
                 worst = worst.max((mij - r).abs());
-                common::assert_close(mij, r, 1e-10, &format!("M[{i}][{j}]"));
+                worst_rel = worst_rel.max((mij - r).abs() / r.abs().max(1.0));
+                common::assert_close(mij, r, tol, &format!("M[{i}][{j}]"));
             }
         }
     }
-    eprintln!("largest difference from Pinocchio: {worst:e}");
+    (worst, worst_rel)
+}
+
+/// tests/data/general_axes_mimic.urdf: revolute and prismatic axes off x, y and z, a
+/// negative axis, a mimic joint (multiplier −0.5, offset 0.2), general rpy on joint and
+/// inertial origins, a link on a fixed joint. M and h against Pinocchio (its mimic
+/// joint reduced to the independent coordinates by q_full = S q + c in the bench
+/// script; Pinocchio's own mimic joints agree with that to 4e-16). On the named
+/// intermediates: fully expanded, the nested axis rotations swell beyond memory.
+#[test]
+fn general_axes_and_a_mimic_joint_match_pinocchio() {
+    let i = urdf::import_file(&data("general_axes_mimic.urdf")).unwrap_or_else(|e| panic!("{e}"));
+    let m = model::from_str(&i.json).unwrap_or_else(|e| panic!("{e}\n{}", i.json));
+    assert_eq!(m.coordinates, ["pan", "tilt", "slide", "roll"]);
+    assert!(
+        i.notes.contains(&"joint `finger_joint` mimics `tilt`: it has no coordinate of its own, its angle is mimic_multiplier_finger_joint*tilt + mimic_offset_finger_joint".to_string()),
+        "{:?}",
+        i.notes
+    );
+    let p = |n: &str| m.parameters.iter().find(|(k, _)| k == n).map(|(_, v)| *v);
+    assert_eq!(p("mimic_multiplier_finger_joint"), Some(-0.5));
+    assert_eq!(p("mimic_offset_finger_joint"), Some(0.2));
+    // tilt's axis (0.36 0.48 0.8) = (sin θ cos φ, sin θ sin φ, cos θ)
+    common::assert_close(p("axis_theta_tilt").unwrap(), 0.8f64.acos(), 1e-15, "theta");
+    common::assert_close(p("axis_phi_tilt").unwrap(), 0.48f64.atan2(0.36), 1e-15, "phi");
+    let (abs, rel) = matches_pinocchio(&m, "general_axes_mimic_pinocchio.json", Form::Intermediates, 1e-10);
+    eprintln!("general axes and mimic: largest difference from Pinocchio: {abs:.1e}, relative {rel:.1e}");
+}
+
+/// The fixture with its general revolute axis (0.36 0.48 0.8) written 2.5 times as long
+/// and its prismatic axis (0 0.6 0.8) 5 times: normalised with a warning, the same M
+/// and h as Pinocchio's for the unit axes (a prismatic joint's displacement is along the
+/// unit axis, not q times the written vector).
+#[test]
+fn non_unit_general_axes_are_normalised_to_pinocchios_dynamics() {
+    let text = std::fs::read_to_string(data("general_axes_mimic.urdf")).unwrap();
+    let text = text.replace(r#"<axis xyz="0.36 0.48 0.8"/>"#, r#"<axis xyz="0.9 1.2 2"/>"#);
+    let text = text.replace(r#"<axis xyz="0 0.6 0.8"/>"#, r#"<axis xyz="0 3 4"/>"#);
+    let i = urdf::import_str(&text, "scaled.urdf", "scaled.urdf").unwrap_or_else(|e| panic!("{e}"));
+    let warnings: Vec<&String> = i.notes.iter().filter(|n| n.starts_with("warning")).collect();
+    assert_eq!(
+        warnings,
+        [
+            "warning: joint `tilt`: the axis (0.9 1.2 2) is not a unit vector; normalised to (0.36 0.48 0.8)",
+            "warning: joint `slide`: the axis (0 3 4) is not a unit vector; normalised to (0 0.6 0.8)",
+        ]
+    );
+    let m = model::from_str(&i.json).unwrap_or_else(|e| panic!("{e}\n{}", i.json));
+    let (abs, rel) = matches_pinocchio(&m, "general_axes_mimic_pinocchio.json", Form::Intermediates, 1e-10);
+    eprintln!("scaled axes: largest difference from Pinocchio: {abs:.1e}, relative {rel:.1e}");
+}
+
+/// The UR5's rpy angles of 1.57079632679 and -3.14159265359 (11 digits) are written as
+/// exact multiples of π/2, so the fixed rotations simplify; no angle parameter remains.
+#[test]
+fn rpy_multiples_of_a_right_angle_are_exact() {
+    let i = urdf::import_file(&data("ur5_robot.urdf")).unwrap();
+    let v: serde_json::Value = serde_json::from_str(&i.json).unwrap();
+    assert_eq!(
+        v["frames"]["upper_arm_link"]["rotation"],
+        serde_json::json!([["y", "pi/2"], ["y", "shoulder_lift_joint"]])
+    );
+    assert_eq!(v["frames"]["wrist_1_link"]["rotation"][0], serde_json::json!(["y", "pi/2"]));
+    assert!(!i.json.contains("pitch_") && !i.json.contains("yaw_") && !i.json.contains("roll_"), "{}", i.json);
+    // Not a multiple of π/2 to 1e-9: a parameter.
+    let text = robot(&joint("j1", "revolute", "a", "b").replace("<axis", r#"<origin rpy="0 1.5706 0"/><axis"#))
+        .replace(r#"<link name="c"/>"#, "");
+    let i = urdf::import_str(&text, "robot.urdf", "robot.urdf").unwrap_or_else(|e| panic!("{e}"));
+    let v: serde_json::Value = serde_json::from_str(&i.json).unwrap();
+    assert_eq!(v["parameters"]["pitch_j1"], serde_json::json!(1.5706));
+}
+
+/// Joint damping d is Rayleigh dissipation d q̇²/2 (in h as d q̇), friction μ the Coulomb
+/// generalized force −μ sign(q̇) in Q.
+#[test]
+fn damping_and_friction_of_a_joint() {
+    let text = robot(
+        &joint("j1", "revolute", "a", "b").replace("</joint>", r#"<dynamics damping="0.7" friction="0.3"/></joint>"#),
+    )
+    .replace(r#"<link name="c"/>"#, "");
+    let i = urdf::import_str(&text, "robot.urdf", "robot.urdf").unwrap_or_else(|e| panic!("{e}"));
+    let m = model::from_str(&i.json).unwrap_or_else(|e| panic!("{e}\n{}", i.json));
+    let k = eomgen::kinematics::derive(&m);
+    let e = eomgen::energy::derive(&m, &k);
+    let eom = eomgen::lagrange::derive(&m, &k, &e);
+    for (qd, tau) in [(2.0, 1.5), (-0.4, 0.0), (0.0, -2.0)] {
+        let mut env = Env::defaults(&m);
+        env.set("j1", 0.3);
+        env.set("j1_dot", qd);
+        env.set("tau_j1", tau);
+        // b spins about its own z axis through its centre: no gravity or Coriolis term.
+        common::assert_close(env.num(&eom.h[0]), 0.7 * qd, 1e-14, "h = d q̇");
+        let sign = if qd > 0.0 {
+            1.0
+        } else if qd < 0.0 {
+            -1.0
+        } else {
+            0.0
+        };
+        common::assert_close(env.num(&eom.q[0]), tau - 0.3 * sign, 1e-14, "Q = τ − μ sign(q̇)");
+    }
 }
 
 fn error(urdf_text: &str) -> String {
@@ -127,7 +278,25 @@ macro_rules! bad {
 bad!(
     malformed_xml_has_its_line,
     "<robot name=\"r\">\n  <link name=\"a\">\n</robot>",
-    "`robot.urdf` is not valid URDF: Elements not properly nested"
+    "`robot.urdf` is not well-formed XML: Unexpected closing tag: robot != link at line 3 column 8"
+);
+
+bad!(
+    an_unclosed_attribute_has_its_line,
+    "<?xml version=\"1.0\"?>\n<robot name=\"r\">\n  <link name=\"a/>\n</robot>\n",
+    "`robot.urdf` is not well-formed XML: Unexpected end of stream: still inside the root element at line 5 column 1"
+);
+
+bad!(
+    an_unquoted_attribute_has_its_line_and_column,
+    "<?xml version=\"1.0\"?>\n<robot name=\"r\">\n  <link name=\"a\"/>\n  <link name=b/>\n</robot>\n",
+    "`robot.urdf` is not well-formed XML: Unexpected token: b at line 4 column 14"
+);
+
+bad!(
+    well_formed_xml_that_is_not_urdf,
+    "<?xml version=\"1.0\"?>\n<robot name=\"r\">\n  <link/>\n</robot>\n",
+    "`robot.urdf` is not valid URDF: missing field `name`"
 );
 
 bad!(

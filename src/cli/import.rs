@@ -27,12 +27,17 @@ struct UrdfArgs {
     /// Where to write the model (JSON, eomgen/1).
     #[arg(short, long)]
     output: PathBuf,
+    /// Keep fixed rotation angles as written: by default an angle within 1e-9 of a
+    /// multiple of pi/2 (1.57079632679) becomes exactly that multiple, so that the fixed
+    /// rotations simplify.
+    #[arg(long)]
+    angles_as_written: bool,
 }
 
 /// Converts the file; notes go to stderr, the model to `-o`.
 pub fn run(args: &Args) -> ExitCode {
     let Format::Urdf(a) = &args.format;
-    let imported = match urdf::import_file(&a.urdf) {
+    let imported = match urdf::import_file_with(&a.urdf, &urdf::Options { exact_right_angles: !a.angles_as_written }) {
         Ok(i) => i,
         Err(e) => return super::fail(&e),
     };

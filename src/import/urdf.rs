@@ -34,7 +34,7 @@
 //! `y_shoulder_lift_joint`, `ixx_forearm_link`), so that outputs stay symbolic; zeros
 //! stay `0`, and fixed rotation angles that are multiples of π/2 to 1e-9 (URDF files
 //! write 1.57079632679) are written exactly with `pi` when the expression language has
-//! it.
+//! it (unless [`Options::exact_right_angles`] is off: `--angles-as-written`).
 
 use std::collections::HashMap;
 use std::fmt;
@@ -60,11 +60,18 @@ pub enum ImportError {
         /// The operating system's reason.
         reason: String,
     },
-    /// Not well-formed XML, or not a URDF `robot`.
+    /// Not well-formed XML.
     Xml {
         /// The file.
         file: String,
-        /// The parser's message (with its position).
+        /// The XML parser's reason, with its line and column.
+        message: String,
+    },
+    /// Well-formed XML, but not a URDF `robot` that urdf-rs reads.
+    Urdf {
+        /// The file.
+        file: String,
+        /// urdf-rs's message.
         message: String,
     },
     /// A robot eomgen cannot import; every problem found.
@@ -80,7 +87,8 @@ impl fmt::Display for ImportError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             ImportError::Read { file, reason } => write!(f, "cannot read `{file}`: {reason}"),
-            ImportError::Xml { file, message } => write!(f, "`{file}` is not valid URDF: {message}"),
+            ImportError::Xml { file, message } => write!(f, "`{file}` is not well-formed XML: {message}"),
+            ImportError::Urdf { file, message } => write!(f, "`{file}` is not valid URDF: {message}"),
             ImportError::Invalid { file, problems } => {
                 let n = problems.len();
                 write!(f, "cannot import `{file}` ({n} problem{}):", if n == 1 { "" } else { "s" })?;
@@ -95,21 +103,54 @@ impl fmt::Display for ImportError {
 
 impl std::error::Error for ImportError {}
 
+/// How to convert.
+#[derive(Clone, Debug)]
+pub struct Options {
+    /// Fixed rotation angles within 1e-9 of a multiple of π/2 (URDF files write
+    /// 1.57079632679) become exact multiples of `pi`, so that the fixed rotations
+    /// simplify. That moves such an angle by up to 1e-9 (by 4.9e-12 for 1.57079632679);
+    /// `false` keeps every angle as written. Default `true`.
+    pub exact_right_angles: bool,
+}
+
+impl Default for Options {
+    fn default() -> Options {
+        Options { exact_right_angles: true }
+    }
+}
+
 /// Reads a URDF file and converts it.
 pub fn import_file(path: &std::path::Path) -> Result<Imported, ImportError> {
+    import_file_with(path, &Options::default())
+}
+
+/// Reads a URDF file and converts it with `options`.
+pub fn import_file_with(path: &std::path::Path, options: &Options) -> Result<Imported, ImportError> {
     let file = path.display().to_string();
     let text =
         std::fs::read_to_string(path).map_err(|e| ImportError::Read { file: file.clone(), reason: e.to_string() })?;
     let stem = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or(file.clone());
-    import_str(&text, &file, &stem)
+    import_str_with(&text, &file, &stem, options)
 }
 
 /// Converts URDF text; `file` names it in messages, `source` in the description.
 pub fn import_str(text: &str, file: &str, source: &str) -> Result<Imported, ImportError> {
-    let robot = urdf_rs::read_from_string(text)
-        .map_err(|e| ImportError::Xml { file: file.to_string(), message: xml_message(text, &e.to_string()) })?;
+    import_str_with(text, file, source, &Options::default())
+}
+
+/// [`import_str`] with `options`.
+pub fn import_str_with(text: &str, file: &str, source: &str, options: &Options) -> Result<Imported, ImportError> {
+    let robot = urdf_rs::read_from_string(text).map_err(|e| match xml_syntax_error(text) {
+        Some(message) => ImportError::Xml { file: file.to_string(), message },
+        None => {
+            let message = e.to_string();
+            // serde's `custom:` prefix of urdf-rs's messages says nothing to a user.
+            let message = message.trim().trim_start_matches("custom: ").to_string();
+            ImportError::Urdf { file: file.to_string(), message }
+        }
+    })?;
     let tree = Tree::check(&robot).map_err(|problems| ImportError::Invalid { file: file.to_string(), problems })?;
-    let mut w = Writer::new(&robot, &tree);
+    let mut w = Writer::new(&robot, &tree, options);
     w.ignored_elements(text);
     w.walk();
     if !w.problems.is_empty() {
@@ -119,23 +160,20 @@ pub fn import_str(text: &str, file: &str, source: &str) -> Result<Imported, Impo
     Ok(Imported { json: w.finish(source), notes })
 }
 
-/// The parser's message, with the line and column of a byte position when it gives one.
-fn xml_message(text: &str, message: &str) -> String {
-    let message = message.trim().trim_end_matches('.');
-    let pos = message
-        .rsplit(|c: char| !c.is_ascii_digit())
-        .find(|s| !s.is_empty())
-        .and_then(|s| s.parse::<usize>().ok())
-        .filter(|_| message.contains("position"));
-    match pos.filter(|&p| p <= text.len()) {
-        Some(p) => {
-            let before = &text[..p];
-            let line = before.matches('\n').count() + 1;
-            let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
-            format!("{message} (line {line}, column {column})")
+/// Where the text is not well-formed XML: the reason with its line and column, from a
+/// pre-parse with xml-rs (the XML parser under urdf-rs, whose own messages carry no
+/// position). `None` for well-formed XML.
+fn xml_syntax_error(text: &str) -> Option<String> {
+    use xml::common::Position;
+    for event in xml::reader::EventReader::new(text.as_bytes()) {
+        if let Err(e) = event {
+            let p = e.position();
+            let full = e.to_string();
+            let reason = full.strip_prefix(&format!("{p} ")).unwrap_or(&full);
+            return Some(format!("{reason} at line {} column {}", p.row + 1, p.column + 1));
         }
-        None => message.to_string(),
     }
+    None
 }
 
 /// Sanitises a URDF name to an identifier that no eomgen rule forbids.
@@ -296,7 +334,7 @@ struct Writer<'a> {
 }
 
 impl<'a> Writer<'a> {
-    fn new(robot: &'a urdf_rs::Robot, tree: &'a Tree) -> Writer<'a> {
+    fn new(robot: &'a urdf_rs::Robot, tree: &'a Tree, options: &Options) -> Writer<'a> {
         Writer {
             robot,
             tree,
@@ -311,7 +349,7 @@ impl<'a> Writer<'a> {
             used: Default::default(),
             notes: Vec::new(),
             problems: Vec::new(),
-            pi: !matches!(crate::parser::parse("pi"), Ok(crate::expr::Expr::Sym(_))),
+            pi: options.exact_right_angles && !matches!(crate::parser::parse("pi"), Ok(crate::expr::Expr::Sym(_))),
             sign: crate::parser::parse("sign(x)").is_ok(),
         }
     }
