@@ -174,6 +174,7 @@ impl Body {
             lines.extend(intermediate_lines(names.ident(Source::Inter(k)), &names.inter[k].0));
         }
         lines.extend(lower.statements(&names.temp, &outputs, fill.as_ref()));
+        let lines = lines.into_iter().map(wrapped).collect();
         let mut args: Vec<Arg> = used.iter().filter_map(|s| s.arg()).collect();
         args.dedup();
         Body { lines, args }

@@ -213,3 +213,22 @@ pub(super) fn intermediate_lines(ident: &str, def: &Expr) -> Vec<String> {
     lines.push(format!("{INDENT}let {ident} = {};", last.trim_start()));
     lines
 }
+
+/// A statement `let x = value;` or `place = value;` wider than `max_width`, as rustfmt
+/// writes it: the value on the next line, indented once more, if it fits there. The
+/// lowering keeps values within their budget, but not below a sum or product of two
+/// names: long names (a URDF robot's intermediates, `j_wrist_1_joint_shoulder_lift_joint_x`)
+/// can leave such a statement too wide for one line.
+pub(super) fn wrapped(line: String) -> String {
+    if line.len() <= MAX_WIDTH || !line.ends_with(';') {
+        return line;
+    }
+    let Some(at) = line.find(" = ") else { return line };
+    let (head, value) = (&line[..at], &line[at + " = ".len()..]);
+    let single = |s: &str| !s.contains('\n') && !s.contains(" = ");
+    if single(head) && single(value) && 2 * INDENT.len() + value.len() <= MAX_WIDTH {
+        format!("{head} =\n{INDENT}{INDENT}{value}")
+    } else {
+        line
+    }
+}

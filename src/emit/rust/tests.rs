@@ -102,3 +102,19 @@ fn wrapped_doc_lines_never_start_a_markdown_block() {
         }
     }
 }
+
+/// A `let` of two long names that no temporary can shorten is broken after `=` as
+/// rustfmt breaks it (the UR5's intermediates, issue 17); short lines stay.
+#[test]
+fn a_let_too_wide_for_one_line_is_broken_after_the_equals_sign() {
+    let a = "j_wrist_1_joint_shoulder_lift_joint_x_1";
+    let b = "j_wrist_1_joint_shoulder_lift_joint_x_2";
+    let long = format!("{INDENT}let j_wrist_1_joint_shoulder_lift_joint_x = {a} + {b};");
+    assert!(long.len() > MAX_WIDTH);
+    assert_eq!(
+        lines::wrapped(long),
+        format!("{INDENT}let j_wrist_1_joint_shoulder_lift_joint_x =\n{INDENT}{INDENT}{a} + {b};")
+    );
+    let short = format!("{INDENT}let x = {a};");
+    assert_eq!(lines::wrapped(short.clone()), short);
+}
