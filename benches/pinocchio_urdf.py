@@ -20,7 +20,7 @@ with them at 1e-10, so `cargo test` needs neither Python nor network). --drop ad
 1 s gravity drop from rest at q = 0 (RK4 with h = 1 ms on aba, zero torques), which
 tests/urdf.rs compares with the README tutorial's program on the generated `rhs`.
 --time times Pinocchio's ABA, CRBA and RNEA per call through the Python binding (each
-call includes the binding's overhead; benches/ur5_rhs.sh also times ABA in C++).
+call includes the binding's overhead; benches/rhs.sh also times ABA in C++).
 """
 import argparse
 import json

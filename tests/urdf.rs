@@ -1,7 +1,7 @@
 //! `eomgen import urdf`: the UR5 of tests/data (example-robot-data, BSD 3-Clause,
 //! tests/data/LICENSE.example-robot-data) imports, derives, and its M(q) and h(q, q̇)
 //! equal Pinocchio's crba and rnea(q, v, 0) at 20 random states (stored in
-//! tests/data/ur5_pinocchio.json by benches/pinocchio_ur5.py, so no Python or network
+//! tests/data/ur5_pinocchio.json by benches/pinocchio_urdf.py, so no Python or network
 //! is needed here); bad files get exact messages.
 mod common;
 
