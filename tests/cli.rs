@@ -352,3 +352,37 @@ fn simulate_writes_csv_plot_and_energy_report() {
     let o = eomgen(&["simulate", &example("double_pendulum"), "-o", bad.to_str().unwrap(), "--t-end", "-1"]);
     assert_eq!(o.status.code(), Some(2));
 }
+
+/// `eomgen import urdf` then `eomgen derive --emit rust` on the UR5 (the README robot
+/// tutorial's first two steps, issue 17); `--angles-as-written` keeps 1.57079632679; a
+/// malformed file fails with exit 1 and the XML line and column.
+#[test]
+fn import_urdf_then_derive_rust() {
+    let dir = temp_dir("urdf");
+    let urdf = format!("{}/tests/data/ur5_robot.urdf", env!("CARGO_MANIFEST_DIR"));
+    let json = dir.join("ur5.json");
+    let o = eomgen(&["import", "urdf", &urdf, "-o", json.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("note: ignored (they carry no dynamics)"), "{}", stderr(&o));
+    let model = std::fs::read_to_string(&json).unwrap();
+    assert!(model.contains("\"pi/2\"") && !model.contains("1.57079632679"));
+    let rs = dir.join("ur5.rs");
+    let o = eomgen(&["derive", json.to_str().unwrap(), "--emit", "rust", "-o", rs.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(std::fs::read_to_string(&rs).unwrap().contains("pub fn rhs("));
+
+    let o = eomgen(&["import", "urdf", &urdf, "-o", json.to_str().unwrap(), "--angles-as-written"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(std::fs::read_to_string(&json).unwrap().contains("1.57079632679"));
+
+    let bad = dir.join("bad.urdf");
+    std::fs::write(&bad, "<robot name=\"r\">\n  <link name=\"a\">\n</robot>\n").unwrap();
+    let o = eomgen(&["import", "urdf", bad.to_str().unwrap(), "-o", dir.join("bad.json").to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("is not well-formed XML: Unexpected closing tag: robot != link at line 3 column 8"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(!dir.join("bad.json").exists());
+}
