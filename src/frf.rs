@@ -27,6 +27,31 @@ pub mod solve;
 
 use solve::Solver;
 
+/// Why a frequency response cannot be set up.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum Error {
+    /// An excitation that is none of the forms.
+    #[error("`{0}` is not an excitation\n  hint: write `force`, `unbalance`, `ground:X0` or `ground:X0:V0` (X0, V0: parameters of the model)")]
+    Excitation(String),
+    /// A range that is not `FMIN:FMAX:N`.
+    #[error("`{0}` is not a frequency range\n  hint: write FMIN:FMAX:N in Hz, e.g. `0.1:100:400`")]
+    Range(String),
+    /// A range with bounds out of order or too few frequencies.
+    #[error("`{0}`: need 0 < FMIN < FMAX (0 ≤ FMIN with --frf-linear) and N ≥ 2\n  hint: write FMIN:FMAX:N in Hz, e.g. `0.1:100:400`")]
+    Bounds(String),
+    /// A model without a linearization.
+    #[error("the frequency response needs a linear model\n  hint: add a `linearize` reference to the model (or pass --point)")]
+    NotLinear,
+    /// A ground-motion name that is not a parameter.
+    #[error("--frf-excitation: `{name}` is not a parameter of the model\n  hint: the ground motion and its rate must be parameters (default 0) used in V, D, the forces or the outputs; the model has: {parameters}")]
+    NotAParameter {
+        /// The name given.
+        name: String,
+        /// The model's parameters, comma-separated.
+        parameters: String,
+    },
+}
+
 /// How the inputs excite the mechanism.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Excitation {
@@ -46,7 +71,7 @@ pub enum Excitation {
 
 impl Excitation {
     /// Parses `force`, `unbalance`, `ground:X0` or `ground:X0:V0`.
-    pub fn parse(s: &str) -> Result<Excitation, String> {
+    pub fn parse(s: &str) -> Result<Excitation, Error> {
         let parts: Vec<&str> = s.split(':').map(str::trim).collect();
         match parts.as_slice() {
             ["force"] => Ok(Excitation::Force),
@@ -55,9 +80,7 @@ impl Excitation {
             ["ground", x, v] if !x.is_empty() && !v.is_empty() => {
                 Ok(Excitation::Ground { displacement: x.to_string(), rate: Some(v.to_string()) })
             }
-            _ => Err(format!(
-                "`{s}` is not an excitation\n  hint: write `force`, `unbalance`, `ground:X0` or `ground:X0:V0` (X0, V0: parameters of the model)"
-            )),
+            _ => Err(Error::Excitation(s.to_string())),
         }
     }
 }
@@ -79,18 +102,17 @@ pub struct Spec {
 
 impl Spec {
     /// Parses `FMIN:FMAX:N`.
-    pub fn parse(range: &str, linear: bool, excitation: Excitation) -> Result<Spec, String> {
-        let hint = "hint: write FMIN:FMAX:N in Hz, e.g. `0.1:100:400`";
+    pub fn parse(range: &str, linear: bool, excitation: Excitation) -> Result<Spec, Error> {
         let parts: Vec<&str> = range.split(':').map(str::trim).collect();
         let [a, b, n] = parts.as_slice() else {
-            return Err(format!("`{range}` is not a frequency range\n  {hint}"));
+            return Err(Error::Range(range.to_string()));
         };
         let num = |x: &str| x.parse::<f64>().ok().filter(|v| v.is_finite());
         let (Some(fmin), Some(fmax), Ok(n)) = (num(a), num(b), n.parse::<usize>()) else {
-            return Err(format!("`{range}` is not a frequency range\n  {hint}"));
+            return Err(Error::Range(range.to_string()));
         };
         if n < 2 || fmax <= fmin || fmin < 0.0 || (!linear && fmin <= 0.0) {
-            return Err(format!("`{range}`: need 0 < FMIN < FMAX (0 ≤ FMIN with --frf-linear) and N ≥ 2\n  {hint}"));
+            return Err(Error::Bounds(range.to_string()));
         }
         Ok(Spec { fmin, fmax, n, linear, excitation })
     }
@@ -385,9 +407,9 @@ fn refine(
 }
 
 /// The plant of a derivation with a numeric linear model, for `excitation`.
-pub fn plant(d: &Derivation, excitation: &Excitation) -> Result<Plant, String> {
+pub fn plant(d: &Derivation, excitation: &Excitation) -> Result<Plant, Error> {
     let (Some(l), Some(n)) = (&d.linearized, &d.numeric) else {
-        return Err("the frequency response needs a linear model\n  hint: add a `linearize` reference to the model (or pass --point)".into());
+        return Err(Error::NotLinear);
     };
     let get = |name: &str| n.matrices.iter().find(|(k, _)| *k == name).map(|(_, m)| m.clone()).expect("M C G K N F");
     let (m, c, g, k, nn, f) = (get("M"), get("C"), get("G"), get("K"), get("N"), get("F"));
@@ -460,14 +482,11 @@ fn reference_env(d: &Derivation) -> Env {
 }
 
 /// −∂(h − Q)/∂p and ∂y/∂p at the reference, for the parameter p.
-fn ground_column(d: &Derivation, env: &Env, p: &str) -> Result<(DMatrix<f64>, DMatrix<f64>), String> {
+fn ground_column(d: &Derivation, env: &Env, p: &str) -> Result<(DMatrix<f64>, DMatrix<f64>), Error> {
     let model = &d.model;
     if !model.parameters.iter().any(|(n, _)| n == p) {
         let names: Vec<&str> = model.parameters.iter().map(|(n, _)| n.as_str()).collect();
-        return Err(format!(
-            "--frf-excitation: `{p}` is not a parameter of the model\n  hint: the ground motion and its rate must be parameters (default 0) used in V, D, the forces or the outputs; the model has: {}",
-            names.join(", ")
-        ));
+        return Err(Error::NotAParameter { name: p.to_string(), parameters: names.join(", ") });
     }
     let dof = model.coordinates.len();
     let f = DMatrix::from_fn(dof, 1, |i, _| {

@@ -72,7 +72,7 @@ impl Compiler<'_> {
         self.ins.len() - 1
     }
 
-    fn compile(&mut self, e: &Expr) -> Result<usize, String> {
+    fn compile(&mut self, e: &Expr) -> Result<usize, CompileError> {
         if let Some(&r) = self.memo.get(e) {
             return Ok(r);
         }
@@ -85,14 +85,14 @@ impl Compiler<'_> {
                 Some(Source::Expr(x)) => {
                     self.depth += 1;
                     if self.depth > 64 {
-                        return Err(format!("`{s}` is defined in terms of itself"));
+                        return Err(CompileError::Recursive(s.clone()));
                     }
                     let x = x.clone();
                     let r = self.compile(&x)?;
                     self.depth -= 1;
                     r
                 }
-                None => return Err(format!("no value for `{s}`")),
+                None => return Err(CompileError::Unbound(s.clone())),
             },
             Expr::Add(xs) | Expr::Mul(xs) => {
                 let mut acc = self.compile(&xs[0])?;
@@ -126,7 +126,7 @@ impl Compiler<'_> {
                     Func::Exp => Ins::Exp(a),
                     Func::Log => Ins::Log(a),
                     Func::Atan2 => {
-                        let x = self.compile(xs.get(1).ok_or("atan2 needs two arguments")?)?;
+                        let x = self.compile(xs.get(1).ok_or(CompileError::Atan2Arguments)?)?;
                         Ins::Atan2(a, x)
                     }
                     f => Ins::Fun(*f, a),
@@ -139,9 +139,55 @@ impl Compiler<'_> {
     }
 }
 
+/// Why the evaluator of a set of expressions cannot be compiled.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum CompileError {
+    /// A symbol whose definition refers back to itself.
+    #[error("`{0}` is defined in terms of itself")]
+    Recursive(String),
+    /// A symbol without a value.
+    #[error("no value for `{0}`")]
+    Unbound(String),
+    /// `atan2` with one argument.
+    #[error("atan2 needs two arguments")]
+    Atan2Arguments,
+}
+
+/// Why a simulation cannot run, or stopped.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum Error {
+    /// A bad `--initial` or `--inputs` value: where (`--inputs.tau`), what, and how to
+    /// fix it.
+    #[error("{path}: {message}{}", hint.as_ref().map_or(String::new(), |h| format!("\n  hint: {h}")))]
+    Argument {
+        /// The option and key.
+        path: String,
+        /// What is wrong.
+        message: String,
+        /// How to fix it.
+        hint: Option<String>,
+    },
+    /// The evaluator of the equations cannot be compiled.
+    #[error(transparent)]
+    Compile(#[from] CompileError),
+    /// M q̈ + h = Q cannot be solved at the initial state.
+    #[error("the equations of motion cannot be evaluated at the initial state (M singular, or a value undefined)\n  hint: choose other --initial values")]
+    InitialState,
+    /// The integrator gave up.
+    #[error("the integration failed: {0}\n  hint: loosen --rtol/--atol or shorten --t-end")]
+    Integration(String),
+    /// The solution left the finite numbers.
+    #[error("the solution is not finite at t = {0} s\n  hint: check the model and --initial values")]
+    NotFinite(f64),
+}
+
+fn argument(path: String, message: String, hint: Option<String>) -> Error {
+    Error::Argument { path, message, hint }
+}
+
 impl Program {
     /// Compiles `exprs`; `symbols` says where each symbol's value comes from.
-    pub fn compile(exprs: &[Expr], symbols: &HashMap<String, Source>) -> Result<Program, String> {
+    pub fn compile(exprs: &[Expr], symbols: &HashMap<String, Source>) -> Result<Program, CompileError> {
         let mut c = Compiler { ins: Vec::new(), memo: HashMap::new(), symbols, depth: 0 };
         let outputs = exprs.iter().map(|e| c.compile(e)).collect::<Result<Vec<_>, _>>()?;
         let n = c.ins.len();
@@ -319,7 +365,7 @@ fn symbols(model: &Model, inputs: &[(String, Expr)]) -> HashMap<String, Source> 
 
 impl Simulator {
     /// Compiles M, h, Q, 2D, T, V of a derivation, with the inputs given.
-    pub fn new(d: &Derivation, inputs: &[(String, Expr)]) -> Result<Simulator, String> {
+    pub fn new(d: &Derivation, inputs: &[(String, Expr)]) -> Result<Simulator, CompileError> {
         let model = &d.model;
         let f = model.coordinates.len();
         let syms = symbols(model, inputs);
@@ -406,7 +452,7 @@ impl ode_solvers::System<f64, ode_solvers::DVector<f64>> for Ode<'_> {
 }
 
 /// Integrates from t = 0 to `t_end`; `progress` hears the time reached after each step.
-pub fn run(d: &Derivation, o: &Options, progress: &mut dyn FnMut(f64)) -> Result<Trajectory, String> {
+pub fn run(d: &Derivation, o: &Options, progress: &mut dyn FnMut(f64)) -> Result<Trajectory, Error> {
     let sim = Simulator::new(d, &o.inputs)?;
     let f = sim.f;
     let mut y0 = o.initial.clone();
@@ -414,7 +460,7 @@ pub fn run(d: &Derivation, o: &Options, progress: &mut dyn FnMut(f64)) -> Result
     let mut dz = vec![0.0; 2 * f + 2];
     sim.derivative(0.0, &y0, &mut dz);
     if dz.iter().any(|x| !x.is_finite()) {
-        return Err("the equations of motion cannot be evaluated at the initial state (M singular, or a value undefined)\n  hint: choose other --initial values".into());
+        return Err(Error::InitialState);
     }
     let ode = Ode { sim: &sim, progress: RefCell::new(progress) };
     // Integrate half an output step further, so that floating-point drift of the dense
@@ -439,7 +485,7 @@ pub fn run(d: &Derivation, o: &Options, progress: &mut dyn FnMut(f64)) -> Result
     );
     let stats = solver
         .integrate()
-        .map_err(|e| format!("the integration failed: {e}\n  hint: loosen --rtol/--atol or shorten --t-end"))?;
+        .map_err(|e| Error::Integration(e.to_string()))?;
     let mut traj = Trajectory {
         coordinates: d.model.coordinates.clone(),
         t: Vec::new(),
@@ -459,9 +505,7 @@ pub fn run(d: &Derivation, o: &Options, progress: &mut dyn FnMut(f64)) -> Result
         }
         let z = y.as_slice();
         if z.iter().any(|x| !x.is_finite()) {
-            return Err(format!(
-                "the solution is not finite at t = {t} s\n  hint: check the model and --initial values"
-            ));
+            return Err(Error::NotFinite(t));
         }
         let (kin, pot) = sim.energies(t, z);
         traj.t.push(t);
@@ -480,23 +524,27 @@ fn list(names: &[String]) -> String {
 
 /// Parses `--initial`: a JSON object of coordinates and velocities (`phi_dot`) with
 /// numbers; the others start at 0. Returns [q, q̇].
-pub fn parse_initial(model: &Model, text: Option<&str>) -> Result<Vec<f64>, String> {
+pub fn parse_initial(model: &Model, text: Option<&str>) -> Result<Vec<f64>, Error> {
     let f = model.coordinates.len();
     let mut z = vec![0.0; 2 * f];
     let Some(text) = text else { return Ok(z) };
+    let q0 = &model.coordinates[0];
     let v: Value = serde_json::from_str(text).map_err(|e| {
-        format!("--initial: not JSON: {e}\n  hint: write a JSON object, e.g. '{{\"{}\": 0.1}}'", model.coordinates[0])
+        let hint = format!("write a JSON object, e.g. '{{\"{q0}\": 0.1}}'");
+        argument("--initial".into(), format!("not JSON: {e}"), Some(hint))
     })?;
     let Value::Object(o) = v else {
-        return Err(format!("--initial: expected a JSON object\n  hint: e.g. '{{\"{}\": 0.1}}'", model.coordinates[0]));
+        let hint = format!("e.g. '{{\"{q0}\": 0.1}}'");
+        return Err(argument("--initial".into(), "expected a JSON object".into(), Some(hint)));
     };
     let names: Vec<String> =
         model.coordinates.iter().cloned().chain(model.coordinates.iter().map(|q| Model::velocity(q))).collect();
     for (k, val) in &o {
         let Some(i) = names.iter().position(|n| n == k) else {
-            return Err(format!(
-                "--initial.{k}: `{k}` is not a coordinate or velocity of the model\n  hint: use one of {}",
-                list(&names)
+            return Err(argument(
+                format!("--initial.{k}"),
+                format!("`{k}` is not a coordinate or velocity of the model"),
+                Some(format!("use one of {}", list(&names))),
             ));
         };
         let x = match val {
@@ -509,8 +557,10 @@ pub fn parse_initial(model: &Model, text: Option<&str>) -> Result<Vec<f64>, Stri
         match x.filter(|x| x.is_finite()) {
             Some(x) => z[i] = x,
             None => {
-                return Err(format!(
-                    "--initial.{k}: `{val}` is not a finite number\n  hint: write a number (or an expression of the parameters as a string)"
+                return Err(argument(
+                    format!("--initial.{k}"),
+                    format!("`{val}` is not a finite number"),
+                    Some("write a number (or an expression of the parameters as a string)".into()),
                 ))
             }
         }
@@ -520,14 +570,16 @@ pub fn parse_initial(model: &Model, text: Option<&str>) -> Result<Vec<f64>, Stri
 
 /// Parses `--inputs`: a JSON object of input names and expressions (strings, or
 /// numbers) in t, the parameters, coordinates and velocities.
-pub fn parse_inputs(model: &Model, text: Option<&str>) -> Result<Vec<(String, Expr)>, String> {
+pub fn parse_inputs(model: &Model, text: Option<&str>) -> Result<Vec<(String, Expr)>, Error> {
     let Some(text) = text else { return Ok(vec![]) };
     let example = model.inputs.first().map_or("u".to_string(), Clone::clone);
     let v: Value = serde_json::from_str(text).map_err(|e| {
-        format!("--inputs: not JSON: {e}\n  hint: write a JSON object, e.g. '{{\"{example}\": \"sin(3*t)\"}}'")
+        let hint = format!("write a JSON object, e.g. '{{\"{example}\": \"sin(3*t)\"}}'");
+        argument("--inputs".into(), format!("not JSON: {e}"), Some(hint))
     })?;
     let Value::Object(o) = v else {
-        return Err(format!("--inputs: expected a JSON object\n  hint: e.g. '{{\"{example}\": \"sin(3*t)\"}}'"));
+        let hint = format!("e.g. '{{\"{example}\": \"sin(3*t)\"}}'");
+        return Err(argument("--inputs".into(), "expected a JSON object".into(), Some(hint)));
     };
     let mut known: Vec<String> = model.parameters.iter().map(|(p, _)| p.clone()).collect();
     known.push(model.time.clone());
@@ -541,20 +593,27 @@ pub fn parse_inputs(model: &Model, text: Option<&str>) -> Result<Vec<(String, Ex
             } else {
                 format!("use one of {}", list(&model.inputs))
             };
-            return Err(format!("--inputs.{k}: `{k}` is not an input of the model\n  hint: {hint}"));
+            return Err(argument(format!("--inputs.{k}"), format!("`{k}` is not an input of the model"), Some(hint)));
         }
         let text = match val {
             Value::String(s) => s.clone(),
             Value::Number(n) => n.to_string(),
-            _ => return Err(format!("--inputs.{k}: expected an expression as a string, e.g. \"sin(3*t)\"")),
+            _ => {
+                let what = "expected an expression as a string, e.g. \"sin(3*t)\"";
+                return Err(argument(format!("--inputs.{k}"), what.into(), None));
+            }
         };
         let e = crate::parser::parse(&text)
-            .map_err(|e| format!("--inputs.{k}: `{text}`, column {}: {}", e.column, e.message))?;
+            .map_err(|e| argument(format!("--inputs.{k}"), format!("`{text}`, column {}: {}", e.column, e.message), None))?;
         for s in crate::parser::symbols(&e) {
             if !known.contains(&s) {
-                return Err(format!(
-                    "--inputs.{k}: unknown symbol `{s}` in `{text}`\n  hint: an input may use the time `{}`, the parameters, coordinates and velocities",
-                    model.time
+                return Err(argument(
+                    format!("--inputs.{k}"),
+                    format!("unknown symbol `{s}` in `{text}`"),
+                    Some(format!(
+                        "an input may use the time `{}`, the parameters, coordinates and velocities",
+                        model.time
+                    )),
                 ));
             }
         }

@@ -137,7 +137,7 @@ fn ground_motion_gives_v1_and_v2() {
 #[test]
 fn ground_motion_needs_a_parameter() {
     let d = derive(&ground_model(true));
-    let e = frf::plant(&d, &Excitation::Ground { displacement: "y0".into(), rate: None }).unwrap_err();
+    let e = frf::plant(&d, &Excitation::Ground { displacement: "y0".into(), rate: None }).unwrap_err().to_string();
     assert!(e.contains("`y0` is not a parameter") && e.contains("x0"), "{e}");
 }
 
@@ -256,7 +256,7 @@ fn spec_parsing() {
         Excitation::parse("ground:x0:v0").unwrap(),
         Excitation::Ground { displacement: "x0".into(), rate: Some("v0".into()) }
     );
-    assert!(Excitation::parse("wind").unwrap_err().contains("hint"));
+    assert!(Excitation::parse("wind").unwrap_err().to_string().contains("hint"));
 }
 
 #[test]

@@ -134,17 +134,17 @@ fn compiled_program_equals_tree_evaluation() {
 fn bad_initial_and_inputs_name_their_path() {
     let d = derive(&eomgen::generators::planar_pendulum(2));
     let m = &d.model;
-    let e = simulate::parse_initial(m, Some(r#"{"phi3": 1}"#)).unwrap_err();
+    let e = simulate::parse_initial(m, Some(r#"{"phi3": 1}"#)).unwrap_err().to_string();
     assert!(e.starts_with("--initial.phi3: ") && e.contains("`phi1`") && e.contains("hint"), "{e}");
-    let e = simulate::parse_initial(m, Some(r#"{"phi1": true}"#)).unwrap_err();
+    let e = simulate::parse_initial(m, Some(r#"{"phi1": true}"#)).unwrap_err().to_string();
     assert!(e.starts_with("--initial.phi1: "), "{e}");
-    assert!(simulate::parse_initial(m, Some("[1]")).unwrap_err().contains("JSON object"));
+    assert!(simulate::parse_initial(m, Some("[1]")).unwrap_err().to_string().contains("JSON object"));
     assert_eq!(simulate::parse_initial(m, Some(r#"{"phi2_dot": "l1*2"}"#)).unwrap(), vec![0.0, 0.0, 0.0, 1.0]);
-    let e = simulate::parse_inputs(m, Some(r#"{"tau": "sin(t)"}"#)).unwrap_err();
+    let e = simulate::parse_inputs(m, Some(r#"{"tau": "sin(t)"}"#)).unwrap_err().to_string();
     assert!(e.starts_with("--inputs.tau: ") && e.contains("`u`"), "{e}");
-    let e = simulate::parse_inputs(m, Some(r#"{"u": "sin(3*s)"}"#)).unwrap_err();
+    let e = simulate::parse_inputs(m, Some(r#"{"u": "sin(3*s)"}"#)).unwrap_err().to_string();
     assert!(e.starts_with("--inputs.u: unknown symbol `s`"), "{e}");
-    let e = simulate::parse_inputs(m, Some(r#"{"u": "sin(3*"}"#)).unwrap_err();
+    let e = simulate::parse_inputs(m, Some(r#"{"u": "sin(3*"}"#)).unwrap_err().to_string();
     assert!(e.starts_with("--inputs.u: "), "{e}");
 }
 
@@ -167,6 +167,6 @@ fn every_operation_compiles_like_tree_evaluation() {
             assert!((got - want).abs() <= 1e-13 * (1.0 + want.abs()), "{e} at ({x}, {y}): {got} vs {want}");
         }
     }
-    let unknown = Program::compile(&[eomgen::expr::Expr::sym("z")], &symbols).unwrap_err();
+    let unknown = Program::compile(&[eomgen::expr::Expr::sym("z")], &symbols).unwrap_err().to_string();
     assert!(unknown.contains("`z`"));
 }
