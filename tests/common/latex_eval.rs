@@ -99,7 +99,10 @@ struct Reader<'a> {
     symbols: &'a Symbols,
 }
 
-const FUNCTIONS: [(&str, fn(&[f64]) -> f64); 9] = [
+/// A function of the LaTeX reader: its arguments to its value.
+type Function = fn(&[f64]) -> f64;
+
+const FUNCTIONS: [(&str, Function); 9] = [
     ("\\operatorname{atan2}", |a| a[0].atan2(a[1])),
     ("\\operatorname{sign}", |a| {
         if a[0] > 0.0 {
