@@ -483,9 +483,7 @@ pub fn run(d: &Derivation, o: &Options, progress: &mut dyn FnMut(f64)) -> Result
         u32::MAX,
         ode_solvers::dop_shared::OutputType::Dense,
     );
-    let stats = solver
-        .integrate()
-        .map_err(|e| Error::Integration(e.to_string()))?;
+    let stats = solver.integrate().map_err(|e| Error::Integration(e.to_string()))?;
     let mut traj = Trajectory {
         coordinates: d.model.coordinates.clone(),
         t: Vec::new(),
@@ -603,8 +601,9 @@ pub fn parse_inputs(model: &Model, text: Option<&str>) -> Result<Vec<(String, Ex
                 return Err(argument(format!("--inputs.{k}"), what.into(), None));
             }
         };
-        let e = crate::parser::parse(&text)
-            .map_err(|e| argument(format!("--inputs.{k}"), format!("`{text}`, column {}: {}", e.column, e.message), None))?;
+        let e = crate::parser::parse(&text).map_err(|e| {
+            argument(format!("--inputs.{k}"), format!("`{text}`, column {}: {}", e.column, e.message), None)
+        })?;
         for s in crate::parser::symbols(&e) {
             if !known.contains(&s) {
                 return Err(argument(
