@@ -367,7 +367,10 @@ fn random_constrained_mechanisms() {
     });
     // A random closed chain can be nearly stretched at its q0, where A_d is close to
     // singular: such a mechanism is skipped, but only rarely.
-    assert!(skipped * 50 <= count, "{skipped} of {count} random constrained mechanisms had no usable state (seed {seed})");
+    assert!(
+        skipped * 50 <= count,
+        "{skipped} of {count} random constrained mechanisms had no usable state (seed {seed})"
+    );
     if count >= common::mechanisms::CONSTRAINED_KINDS.len() as u64 {
         let missing: Vec<_> = common::mechanisms::CONSTRAINED_KINDS.iter().filter(|k| !seen.contains(**k)).collect();
         assert!(missing.is_empty(), "no random constrained mechanism of kind {missing:?} (seed {seed})");
