@@ -400,6 +400,11 @@ fn json_and_latex_outputs_equal_the_derivation() {
     let mut models: Vec<(String, eomgen::model::Model)> = common::examples();
     let chain = eomgen::model::from_str(&eomgen::generators::spatial_chain(2)).unwrap();
     models.push(("spatial_chain_2".into(), chain));
+    // The constrained examples: T, τ, M_r, h_r, Q_r of the constraints section too.
+    let constrained = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/constrained");
+    for name in ["disc_on_incline", "four_bar", "rolling_wheel", "slider_crank"] {
+        models.push((name.into(), eomgen::model::load(&constrained.join(format!("{name}.json"))).unwrap()));
+    }
     // Random mechanisms: relative joints (`sin(q1 + q2)`), parent frames, forces,
     // inputs: the trees the examples never make.
     let mut rng = common::Rng::new(common::mechanisms::seed(13));
@@ -408,7 +413,7 @@ fn json_and_latex_outputs_equal_the_derivation() {
         models.push((format!("random_{id}"), m));
     }
     let mut rng = common::Rng::new(13);
-    let mut checked = 0;
+    let (mut checked, mut constrained_checked) = (0, 0);
     for (name, m) in models {
         let form = if name.starts_with("spatial") {
             eomgen::intermediates::Form::Intermediates
@@ -496,7 +501,67 @@ fn json_and_latex_outputs_equal_the_derivation() {
                 let js = read(eom["generalized_forces"][i].as_str().unwrap(), &values);
                 compare(&format!("Q[{i}]"), menv.num(&d.eom.q[i]), js, q[i][0]);
             }
+            if let Some(c) = &d.constraints {
+                let (fi, js) = (c.t.first().map_or(0, Vec::len), &json["constraints"]);
+                let t = read_matrix(&eqs, "\\mathbf{T}", "T", f, fi, &sy);
+                let tau = read_matrix(&eqs, "\\boldsymbol{\\tau}", "\\tau", f, 1, &sy);
+                let mr = read_matrix(&eqs, "\\mathbf{M}_{r}", "M^{r}", fi, fi, &sy);
+                let hr = read_matrix(&eqs, "\\mathbf{h}_{r}", "h^{r}", fi, 1, &sy);
+                let qr = read_matrix(&eqs, "\\mathbf{Q}_{r}", "Q^{r}", fi, 1, &sy);
+                let reduced = &js["reduced"];
+                for k in 0..f {
+                    for j in 0..fi {
+                        let from_json = read(js["velocity_transform"][k][j].as_str().unwrap(), &values);
+                        compare(&format!("T[{k}][{j}]"), menv.num(&c.t[k][j]), from_json, t[k][j]);
+                    }
+                    let from_json = read(js["velocity_transform_t"][k].as_str().unwrap(), &values);
+                    compare(&format!("tau[{k}]"), menv.num(&c.tau[k]), from_json, tau[k][0]);
+                }
+                for k in 0..fi {
+                    for j in 0..fi {
+                        let from_json = read(reduced["mass_matrix"][k][j].as_str().unwrap(), &values);
+                        compare(&format!("M_r[{k}][{j}]"), menv.num(&c.mass_matrix[k][j]), from_json, mr[k][j]);
+                    }
+                    let from_json = read(reduced["h"][k].as_str().unwrap(), &values);
+                    compare(&format!("h_r[{k}]"), menv.num(&c.h[k]), from_json, hr[k][0]);
+                    let from_json = read(reduced["generalized_forces"][k].as_str().unwrap(), &values);
+                    compare(&format!("Q_r[{k}]"), menv.num(&c.q[k]), from_json, qr[k][0]);
+                }
+                constrained_checked += 1;
+            }
         }
     }
     assert!(checked > 400, "{checked} values compared");
+    assert!(constrained_checked >= 12, "{constrained_checked} constrained states compared");
+}
+
+/// The constrained examples: the constraints section (Φ, Ψ, T, τ, M_r, h_r, Q_r)
+/// compiles in a standalone document, and the rolling wheel's fragment is pinned.
+#[test]
+fn constrained_examples_have_a_constraints_section_that_compiles() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/constrained");
+    let mut tex_of = Vec::new();
+    for name in ["disc_on_incline", "four_bar", "rolling_wheel", "slider_crank"] {
+        let m = eomgen::model::load(&dir.join(format!("{name}.json"))).unwrap();
+        let d = eomgen::emit::ir::doc(&eomgen::derive(m, &eomgen::Options::default()).unwrap());
+        let fragment = latex(&d, &LatexOptions::default());
+        assert!(fragment.contains("\\subsection*{Constraints}"), "{name}");
+        assert!(
+            fragment.contains("\\mathbf{M}_{r}\\,\\ddot{\\mathbf{q}}_{i} + \\mathbf{h}_{r} = \\mathbf{Q}_{r}"),
+            "{name}"
+        );
+        if name == "rolling_wheel" {
+            insta::assert_snapshot!("fragment_constrained_rolling_wheel", fragment);
+        }
+        tex_of.push((name, latex(&d, &LatexOptions { standalone: true, kinematics: false })));
+    }
+    if !have_pdflatex() {
+        return;
+    }
+    let out = out_dir();
+    for (name, tex) in tex_of {
+        let stem = format!("constrained_{name}");
+        let log = pdflatex(&out, &stem, &tex);
+        check_log(&stem, &log);
+    }
 }

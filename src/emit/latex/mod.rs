@@ -27,7 +27,7 @@
 use minijinja::{AutoEscape, Environment, UndefinedBehavior};
 use serde::Serialize;
 
-use crate::emit::ir::{BodyDoc, Doc, ExprMatrix, LinearDoc, NumericDoc};
+use crate::emit::ir::{BodyDoc, ConstraintsDoc, Doc, ExprMatrix, LinearDoc, NumericDoc};
 use crate::expr::Expr;
 
 pub mod expr;
@@ -101,9 +101,22 @@ struct Page {
     intermediates: Option<String>,
     eom: String,
     scalar: String,
+    constraints: Option<Constraints>,
     linear: Option<Linear>,
     numeric: Option<Numeric>,
     kinematics: Option<Kinematics>,
+}
+
+/// The constraints section: Φ, Ψ (each `None` if there are none), the dependent and
+/// independent velocities, T and τ, and M_r, h_r, Q_r.
+#[derive(Serialize)]
+struct Constraints {
+    holonomic: Option<String>,
+    nonholonomic: Option<String>,
+    dependent: String,
+    independent: String,
+    transform: String,
+    reduced: String,
 }
 
 #[derive(Serialize)]
@@ -154,6 +167,7 @@ impl Page {
             intermediates: p.intermediates(doc),
             eom: p.eom(doc),
             scalar: align(&p.scalar_equations(doc), true),
+            constraints: doc.constraints.as_ref().map(|c| p.constraints(doc, c)),
             linear: doc.linear.as_ref().map(|l| p.linear(doc, l)),
             numeric: doc.numeric.as_ref().map(numeric),
             kinematics: opts.kinematics.then(|| p.kinematics(doc)),

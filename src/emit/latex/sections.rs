@@ -1,4 +1,5 @@
-//! The document's sections: energies, equations of motion, the linear model, kinematics.
+//! The document's sections: energies, equations of motion, constraints, the linear
+//! model, kinematics.
 
 use super::*;
 
@@ -117,6 +118,39 @@ impl Printer<'_> {
             Eq::new("", pieces)
         })
         .collect()
+    }
+
+    /// The constraints Φ = 0 and Ψ = 0, the velocity transform q̇ = T q̇_i + τ and the
+    /// reduced equations M_r q̈_i + h_r = Q_r (notes 2.2.8).
+    pub(super) fn constraints(&self, doc: &Doc, c: &ConstraintsDoc) -> Constraints {
+        let listed = |name: &str, xs: &[Expr]| {
+            (!xs.is_empty()).then(|| {
+                let eqs: Vec<Eq> = xs
+                    .iter()
+                    .enumerate()
+                    .map(|(i, e)| Eq::new(format!("{name}_{{{}}}", i + 1), self.pieces(e)))
+                    .collect();
+                align(&eqs, false)
+            })
+        };
+        let col = |v: &[Expr]| v.iter().map(|e| vec![e.clone()]).collect::<ExprMatrix>();
+        let names = |idx: &[usize]| idx.iter().map(|&k| doc.velocities[k].clone()).collect::<Vec<_>>();
+        let tau = col(&c.tau);
+        let transform =
+            self.define(&[Def::new("\\mathbf{T}", "T", &c.t), Def::new("\\boldsymbol{\\tau}", "\\tau", &tau)]);
+        let (h, q) = (col(&c.h), col(&c.generalized_forces));
+        let mass =
+            Def { symmetric: is_symmetric(&c.mass_matrix), ..Def::new("\\mathbf{M}_{r}", "M^{r}", &c.mass_matrix) };
+        let reduced =
+            self.define(&[mass, Def::new("\\mathbf{h}_{r}", "h^{r}", &h), Def::new("\\mathbf{Q}_{r}", "Q^{r}", &q)]);
+        Constraints {
+            holonomic: listed("\\Phi", &c.holonomic),
+            nonholonomic: listed("\\Psi", &c.nonholonomic),
+            dependent: self.row_vector(&names(&c.dependent)),
+            independent: self.row_vector(&names(&c.independent)),
+            transform,
+            reduced,
+        }
     }
 
     pub(super) fn linear(&self, doc: &Doc, l: &LinearDoc) -> Linear {
