@@ -6,7 +6,9 @@ use super::*;
 /// `head` + an array literal of `items` + `tail`, at `indent` columns: on one line if
 /// it fits (and the items with their separators, without the brackets, are at most
 /// `array_width`: rustfmt keeps `[self.g, self.m1, …, self.l3]`, 62 characters), else
-/// filled line by line if all items are short, else one item per line.
+/// filled line by line if all items are short (rustfmt ends a filled line one column
+/// before `max_width`: a line of exactly 100 characters with its comma is broken),
+/// else one item per line.
 pub(super) fn array(head: &str, items: &[String], tail: &str, indent: usize) -> String {
     let one = format!("[{}]", items.join(", "));
     if one.len() - 2 <= ARRAY_WIDTH && indent + head.len() + one.len() + tail.len() <= MAX_WIDTH {
@@ -17,7 +19,7 @@ pub(super) fn array(head: &str, items: &[String], tail: &str, indent: usize) -> 
     if items.iter().all(|i| i.len() <= SHORT_ITEM_WIDTH) {
         let mut line = String::new();
         for item in items {
-            if !line.is_empty() && inner.len() + line.len() + 1 + item.len() + 1 > MAX_WIDTH {
+            if !line.is_empty() && inner.len() + line.len() + 1 + item.len() + 1 > MAX_WIDTH - 1 {
                 out.push_str(&format!("{inner}{line}\n"));
                 line.clear();
             }
