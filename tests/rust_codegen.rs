@@ -175,9 +175,7 @@ fn array_edge(mut doc: Doc) -> Doc {
 
 /// Writes `text` to `path` unless it holds it already (keeps cargo's cache warm).
 fn write_if_changed(path: &Path, text: &str) {
-    if std::fs::read_to_string(path).ok().as_deref() != Some(text) {
-        std::fs::write(path, text).unwrap();
-    }
+    eomgen::write::if_changed(path, text).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
 }
 
 const CHECKER: &str = r#"//! Numeric checks of the generated modules; driven by the scratch tests.

@@ -18,11 +18,9 @@ fn target_dir() -> PathBuf {
     Path::new(env!("CARGO_TARGET_TMPDIR")).join("generated-check-target")
 }
 
+/// Writes `text` to `path` unless it holds it already (keeps cargo's cache warm).
 fn write_if_changed(path: &Path, text: &str) {
-    if std::fs::read_to_string(path).is_ok_and(|old| old == text) {
-        return;
-    }
-    std::fs::write(path, text).unwrap();
+    eomgen::write::if_changed(path, text).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
 }
 
 /// The Rust block of the README's robot tutorial, step 3, de-indented.
