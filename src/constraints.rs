@@ -217,7 +217,7 @@ pub fn check_reference(m: &Model) -> Vec<Problem> {
 }
 
 /// det(A) by expansion along the first row (the constraint count is small).
-fn determinant(a: &Matrix) -> Atom {
+pub(crate) fn determinant(a: &Matrix) -> Atom {
     let n = a.len();
     if n == 1 {
         return a[0][0].clone();
@@ -239,7 +239,7 @@ fn determinant(a: &Matrix) -> Atom {
 
 /// A⁻¹ = adj(A)/det(A), one common denominator (a pivoting elimination would divide
 /// by entries that vanish at regular states); `None` if det(A) is identically zero.
-fn inverse(a: &Matrix) -> Option<Matrix> {
+pub(crate) fn inverse(a: &Matrix) -> Option<Matrix> {
     let n = a.len();
     let det = determinant(a);
     if det.is_zero() {

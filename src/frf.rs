@@ -42,6 +42,9 @@ pub enum Error {
     /// A model without a linearization.
     #[error("the frequency response needs a linear model\n  hint: add a `linearize` reference to the model (or pass --point)")]
     NotLinear,
+    /// A model with nonholonomic constraints (its linear model is not of second order).
+    #[error("the frequency response of a model with nonholonomic constraints is not available: its linear model has more positions than velocities\n  hint: use the poles and A, B of the `numeric` section, or simulate the model")]
+    Nonholonomic,
     /// A ground-motion name that is not a parameter.
     #[error("--frf-excitation: `{name}` is not a parameter of the model\n  hint: the ground motion and its rate must be parameters (default 0) used in V, D, the forces or the outputs; the model has: {parameters}")]
     NotAParameter {
@@ -415,14 +418,15 @@ pub fn plant(d: &Derivation, excitation: &Excitation) -> Result<Plant, Error> {
     let (m, c, g, k, nn, f) = (get("M"), get("C"), get("G"), get("K"), get("N"), get("F"));
     let model = &d.model;
     let dof = m.nrows();
+    // The coordinates of the linear model: q_s of a constrained model.
+    let coordinates = match &l.constrained {
+        Some(cl) if cl.positions.len() != cl.velocities.len() => return Err(Error::Nonholonomic),
+        Some(cl) => cl.positions.clone(),
+        None => model.coordinates.clone(),
+    };
     let env = reference_env(d);
     let (cq, cv, dm, outputs) = if model.outputs.is_empty() {
-        (
-            DMatrix::identity(dof, dof),
-            DMatrix::zeros(dof, dof),
-            DMatrix::zeros(dof, f.ncols()),
-            model.coordinates.clone(),
-        )
+        (DMatrix::identity(dof, dof), DMatrix::zeros(dof, dof), DMatrix::zeros(dof, f.ncols()), coordinates.clone())
     } else {
         let cm = crate::state_space::evaluate(&env, &l.c_meas);
         let dm = crate::state_space::evaluate(&env, &l.d_meas);
@@ -431,7 +435,7 @@ pub fn plant(d: &Derivation, excitation: &Excitation) -> Result<Plant, Error> {
         (cq, cv, dm, model.outputs.iter().map(|(n, _)| n.clone()).collect())
     };
     let inputs: Vec<String> = if model.inputs.is_empty() {
-        model.coordinates.iter().map(|q| format!("Q_{q}")).collect()
+        coordinates.iter().map(|q| format!("Q_{q}")).collect()
     } else {
         model.inputs.clone()
     };
@@ -488,11 +492,14 @@ fn ground_column(d: &Derivation, env: &Env, p: &str) -> Result<(DMatrix<f64>, DM
         let names: Vec<&str> = model.parameters.iter().map(|(n, _)| n.as_str()).collect();
         return Err(Error::NotAParameter { name: p.to_string(), parameters: names.join(", ") });
     }
-    let dof = model.coordinates.len();
-    let f = DMatrix::from_fn(dof, 1, |i, _| {
-        let phi = &d.eom.h[i] - &d.eom.q[i];
-        -env.num(&crate::cas::d(&phi, p))
-    });
+    // −∂(h − Q)/∂p of the equations the linear model is taken from (the reduced ones
+    // of a constrained model).
+    let (h, q) = match &d.constraints {
+        Some(r) => (&r.h, &r.q),
+        None => (&d.eom.h, &d.eom.q),
+    };
+    let dof = h.len();
+    let f = DMatrix::from_fn(dof, 1, |i, _| -env.num(&crate::cas::d(&(&h[i] - &q[i]), p)));
     let y = DMatrix::from_fn(model.outputs.len(), 1, |o, _| {
         env.num(&crate::cas::d(&crate::cas::to_atom(&model.outputs[o].1), p))
     });

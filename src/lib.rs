@@ -258,10 +258,19 @@ fn derive_expanded(model: Model, options: &Options, progress: &mut dyn FnMut(&st
     }
     let reduced = constraints::derive(&model, &kinematics, &eom)
         .map_err(|problems| DeriveError::Inconsistent { model: model.name.clone(), problems })?;
-    let linearized = model.linearize.as_ref().map(|lin| {
-        progress("linearization");
-        linearize::derive(&model, &kinematics, &eom, lin)
-    });
+    let linearized = match (&model.linearize, &reduced) {
+        (None, _) => None,
+        (Some(lin), None) => {
+            progress("linearization");
+            Some(linearize::derive(&model, &kinematics, &eom, lin))
+        }
+        (Some(lin), Some(r)) => {
+            progress("linearization");
+            let l = linearize::constrained::derive(&model, &kinematics, r, lin)
+                .map_err(|problems| DeriveError::Inconsistent { model: model.name.clone(), problems })?;
+            Some(l)
+        }
+    };
     let numeric = linearized.as_ref().map(|l| {
         progress("state space");
         state_space::derive(&model, l, options.dt)

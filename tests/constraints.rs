@@ -609,3 +609,256 @@ fn check_constrained(m: &Model, q0: &[f64]) -> bool {
     }
     states > 0
 }
+
+// Linearization in the independent coordinates and velocities (issue 15).
+
+/// The example `name` as JSON with `edit` applied, derived.
+fn derive_edited(name: &str, edit: &dyn Fn(&mut serde_json::Value)) -> Derivation {
+    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(format!("examples/constrained/{name}.json"));
+    let mut v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(p).unwrap()).unwrap();
+    edit(&mut v);
+    derive(model::from_str(&v.to_string()).unwrap_or_else(|e| panic!("{e}")))
+}
+
+fn linear(d: &Derivation) -> &eomgen::linearize::Linearized {
+    d.linearized.as_ref().expect("a linearized derivation")
+}
+
+/// Random positive parameters (within a factor of two of the defaults) and t.
+fn random_env(m: &Model, rng: &mut Rng) -> Env {
+    let mut env = Env::defaults(m);
+    for (p, v) in &m.parameters {
+        env.set(p, v * rng.uniform(0.5, 2.0));
+    }
+    env.set(&m.time, rng.uniform(-1.0, 1.0));
+    env
+}
+
+#[test]
+fn rolling_wheel_on_a_straight_line() {
+    // Rolling along x at the rate Omega: x = -R Omega t, beta = Omega t, y = gamma = 0.
+    // Δx' = -R Δbeta', Δy' = -R Omega Δgamma (the heading turns the velocity), the
+    // reduced equations are those of the notes: M = diag(3/2 m R², m R²/4), no stiffness.
+    let d = derive_edited("rolling_wheel", &|v| {
+        v["parameters"]["Omega"] = serde_json::json!(2.0);
+        v["linearize"] = serde_json::json!({"point": {"x": "-R*Omega*t", "y": "0", "beta": "Omega*t", "gamma": "0"}});
+    });
+    let l = linear(&d);
+    let cl = l.constrained.as_ref().expect("constrained");
+    assert_eq!(cl.positions, ["x", "y", "beta", "gamma"]);
+    assert_eq!(cl.velocities, ["beta_dot", "gamma_dot"]);
+    assert!(l.warnings.is_empty(), "{:?}", l.warnings);
+    let mut rng = Rng::new(31);
+    for _ in 0..4 {
+        let env = random_env(&d.model, &mut rng);
+        let (m, r, omega) = (env.get("m").unwrap(), env.get("R").unwrap(), env.get("Omega").unwrap());
+        let mass = DMatrix::from_row_slice(2, 2, &[1.5 * m * r * r, 0.0, 0.0, m * r * r / 4.0]);
+        assert_matrix_close(&num_m(&env, &l.m), &mass, "M");
+        for (what, x) in [("C", &l.c), ("G", &l.g), ("K", &l.k), ("N", &l.n)] {
+            assert!(num_m(&env, x).iter().all(|e| e.abs() < 1e-14), "{what} = {}", num_m(&env, x));
+        }
+        assert_eq!(num_m(&env, &l.k).shape(), (2, 4));
+        assert_matrix_close(&num_m(&env, &l.f), &DMatrix::identity(2, 2), "F");
+        let ts = DMatrix::from_row_slice(4, 2, &[-r, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 1.0]);
+        assert_matrix_close(&num_m(&env, &cl.velocity_map), &ts, "T_s");
+        let mut e = DMatrix::zeros(4, 4);
+        e[(1, 3)] = -r * omega;
+        assert_matrix_close(&num_m(&env, &cl.position_rates), &e, "E");
+        let mut a = DMatrix::zeros(6, 6);
+        a.view_mut((0, 0), (4, 4)).copy_from(&e);
+        a.view_mut((0, 4), (4, 2)).copy_from(&ts);
+        assert_matrix_close(&num_m(&env, l.a.as_ref().expect("symbolic A")), &a, "A");
+        let mut b = DMatrix::zeros(6, 2);
+        b[(4, 0)] = 2.0 / (3.0 * m * r * r);
+        b[(5, 1)] = 4.0 / (m * r * r);
+        assert_matrix_close(&num_m(&env, l.b.as_ref().expect("symbolic B")), &b, "B");
+    }
+    let n = d.numeric.as_ref().unwrap();
+    assert_eq!(n.state_space.as_ref().unwrap().0.shape(), (6, 6));
+    assert!(n.poles.iter().all(|p| p.re.abs() < 1e-12 && p.im.abs() < 1e-12));
+    assert!(n.modes.is_none() && n.warnings.iter().any(|w| w.contains("nonholonomic")), "{:?}", n.warnings);
+}
+
+/// The holonomic-dependent coordinates for the independent coordinates already in
+/// `env`, by Newton's method on Φ = 0.
+fn complete(env: &mut Env, r: &Reduced) {
+    let dep: Vec<String> = r.dependent[..r.holonomic.len()].to_vec();
+    for _ in 0..50 {
+        let phi = num_v(env, &r.holonomic);
+        if phi.norm() < 1e-15 {
+            break;
+        }
+        let step = fd_jacobian(env, &r.holonomic, &dep).lu().solve(&phi).unwrap();
+        for (k, n) in dep.iter().enumerate() {
+            env.set(n, env.get(n).unwrap() - step[k]);
+        }
+    }
+}
+
+/// ∂f/∂x by central differences on the constraint manifold: `f` evaluated after the
+/// dependent coordinates are completed.
+fn manifold_jacobian(env: &Env, r: &Reduced, xs: &[String], f: &dyn Fn(&Env) -> DVector<f64>) -> DMatrix<f64> {
+    let h = 1e-6;
+    let rows = f(env).len();
+    let mut out = DMatrix::zeros(rows, xs.len());
+    for (j, x) in xs.iter().enumerate() {
+        let (mut up, mut down) = (env.clone(), env.clone());
+        up.set(x, env.get(x).unwrap() + h);
+        down.set(x, env.get(x).unwrap() - h);
+        complete(&mut up, r);
+        complete(&mut down, r);
+        out.set_column(j, &((f(&up) - f(&down)) / (2.0 * h)));
+    }
+    out
+}
+
+/// Each example linearized about a reference through a random consistent state moving
+/// with consistent velocities, against central differences of the reduced equations
+/// and of the velocity transform on Φ = 0 (the dependent coordinates by Newton).
+#[test]
+fn constrained_linear_models_equal_finite_differences_of_the_reduced_equations() {
+    let cases: [(&str, &[(&str, f64)], &[(&str, f64)]); 4] = [
+        ("four_bar", &[("theta2", 1.3)], &[("theta3", 0.0), ("theta4", 1.57)]),
+        ("slider_crank", &[("phi", 0.7)], &[("psi", 0.0), ("s", 0.35)]),
+        ("rolling_wheel", &[("x", 0.2), ("y", -0.4), ("beta", 0.9), ("gamma", 0.6)], &[]),
+        ("disc_on_incline", &[], &[]),
+    ];
+    let mut rng = Rng::new(37);
+    for (name, fixed, guess) in cases {
+        let base = derive(constrained(name));
+        let s = &base.kinematics.symbols;
+        let mut state = consistent_state(&base, &mut rng, fixed, guess);
+        state.set(&s.t, 0.0);
+        let r0 = reduced(&base);
+        // Reference q_r(t) = q + q̇ t with q̇ = T q̇_i + τ, and random reference inputs.
+        let qd = num_m(&state, &r0.t)
+            * DVector::from_iterator(
+                r0.independent_index.len(),
+                r0.independent_index.iter().map(|&i| state.get(&s.qd[i]).unwrap()),
+            )
+            + num_v(&state, &r0.tau);
+        let point: serde_json::Map<String, serde_json::Value> =
+            s.q.iter()
+                .enumerate()
+                .map(|(k, q)| (q.clone(), serde_json::json!(format!("{:?} + {:?}*t", state.get(q).unwrap(), qd[k]))))
+                .collect();
+        let inputs: serde_json::Map<String, serde_json::Value> = base
+            .model
+            .inputs
+            .iter()
+            .map(|u| (u.clone(), serde_json::json!(format!("{:?}", rng.uniform(-1.0, 1.0)))))
+            .collect();
+        let d = derive_edited(name, &|v| v["linearize"] = serde_json::json!({"point": point, "inputs": inputs}));
+        let (r, l) = (reduced(&d), linear(&d));
+        let cl = l.constrained.as_ref().expect("constrained");
+        let mut env = Env::defaults(&d.model);
+        env.set(&s.t, 0.0);
+        for (k, q) in s.q.iter().enumerate() {
+            env.set(q, state.get(q).unwrap());
+            env.set(&s.qd[k], qd[k]);
+        }
+        for (u, e) in d.model.inputs.iter().zip(&l.reference_inputs) {
+            env.set(u, env.num(e));
+        }
+        let qdd_names: Vec<String> = r.independent_index.iter().map(|&i| s.qdd[i].clone()).collect();
+        let residual = |e: &Env| {
+            let qdd = DVector::from_iterator(qdd_names.len(), qdd_names.iter().map(|n| e.get(n).unwrap()));
+            num_m(e, &r.mass_matrix) * qdd + num_v(e, &r.h) - num_v(e, &r.q)
+        };
+        let rates = |e: &Env| {
+            let qdi = DVector::from_iterator(
+                r.independent_index.len(),
+                r.independent_index.iter().map(|&i| e.get(&s.qd[i]).unwrap()),
+            );
+            let all = num_m(e, &r.t) * qdi + num_v(e, &r.tau);
+            DVector::from_iterator(
+                cl.positions.len(),
+                cl.positions.iter().map(|p| all[s.q.iter().position(|q| q == p).unwrap()]),
+            )
+        };
+        let coords = |e: &Env| DVector::from_iterator(s.q.len(), s.q.iter().map(|q| e.get(q).unwrap()));
+        let kn = manifold_jacobian(&env, r, &cl.positions, &residual);
+        let cg = manifold_jacobian(&env, r, &cl.velocities, &residual);
+        let f = -manifold_jacobian(&env, r, &d.model.inputs, &residual);
+        let e = manifold_jacobian(&env, r, &cl.positions, &rates);
+        let ts = manifold_jacobian(&env, r, &cl.velocities, &rates);
+        let w = manifold_jacobian(&env, r, &cl.positions, &coords);
+        let at = |x: &[Vec<Atom>]| num_m(&env, x);
+        let m = at(&l.m);
+        assert_matrix_close(&m, &num_m(&env, &r.mass_matrix), &format!("{name} M"));
+        assert_matrix_close(&(at(&l.k) + at(&l.n)), &kn, &format!("{name} K + N"));
+        assert_matrix_close(&(at(&l.c) + at(&l.g)), &cg, &format!("{name} C + G"));
+        if !d.model.inputs.is_empty() {
+            assert_matrix_close(&at(&l.f), &f, &format!("{name} F"));
+        }
+        assert_matrix_close(&at(&cl.position_rates), &e, &format!("{name} E"));
+        assert_matrix_close(&at(&cl.velocity_map), &ts, &format!("{name} T_s"));
+        assert_matrix_close(&at(&cl.tangent), &w, &format!("{name} W"));
+        // The numeric state space from these pieces.
+        let (fs, fi) = (cl.positions.len(), cl.velocities.len());
+        let minv = m.clone().try_inverse().unwrap();
+        let mut a = DMatrix::zeros(fs + fi, fs + fi);
+        a.view_mut((0, 0), (fs, fs)).copy_from(&e);
+        a.view_mut((0, fs), (fs, fi)).copy_from(&ts);
+        a.view_mut((fs, 0), (fi, fs)).copy_from(&(-&minv * &kn));
+        a.view_mut((fs, fs), (fi, fi)).copy_from(&(-&minv * &cg));
+        let (na, _) = d.numeric.as_ref().unwrap().state_space.as_ref().expect("numeric A");
+        assert_matrix_close(na, &a, &format!("{name} A"));
+        if let Some(sa) = &l.a {
+            assert_matrix_close(&at(sa), &a, &format!("{name} symbolic A"));
+        }
+    }
+}
+
+/// The slider-crank with its loop as constraints and with the loop solved (one
+/// coordinate), linearized about the same motion: equal linear models.
+#[test]
+fn slider_crank_constrained_and_explicit_linear_models_agree() {
+    let lin = |point: serde_json::Value| serde_json::json!({"point": point, "inputs": {"M": "0.3", "F": "-0.7"}});
+    let c = derive_edited("slider_crank", &|v| {
+        v["parameters"]["Omega"] = serde_json::json!(3.0);
+        v["linearize"] = lin(serde_json::json!({
+            "phi": "Omega*t",
+            "psi": "asin(r*sin(Omega*t)/l)",
+            "s": "r*cos(Omega*t) + sqrt(l^2 - r^2*sin(Omega*t)^2)"
+        }));
+    });
+    let mut v: serde_json::Value = serde_json::from_str(SLIDER_CRANK_EXPLICIT).unwrap();
+    v["parameters"]["Omega"] = serde_json::json!(3.0);
+    v["linearize"] = lin(serde_json::json!({"phi": "Omega*t"}));
+    let e = derive(model::from_str(&v.to_string()).unwrap_or_else(|e| panic!("{e}")));
+    let (lc, le) = (linear(&c), linear(&e));
+    assert!(lc.time_variant && le.time_variant);
+    let mut rng = Rng::new(41);
+    for _ in 0..6 {
+        let env = random_env(&c.model, &mut rng);
+        for (what, a, b) in [
+            ("M", &lc.m, &le.m),
+            ("C", &lc.c, &le.c),
+            ("G", &lc.g, &le.g),
+            ("K", &lc.k, &le.k),
+            ("N", &lc.n, &le.n),
+            ("F", &lc.f, &le.f),
+        ] {
+            let (x, y) = (num_m(&env, a), num_m(&env, b));
+            assert!(close(x[(0, 0)], y[(0, 0)], 1e-9), "{what}: {x} vs {y}");
+        }
+        assert!(close(env.num(&lc.residual[0]), env.num(&le.residual[0]), 1e-9), "residual");
+    }
+}
+
+#[test]
+fn linearization_needs_a_regular_holonomic_jacobian_in_the_dependent_coordinates() {
+    // Φ = x fixes x, yet y is named: the velocity transform exists (ẏ is fixed by Ψ,
+    // ẋ by Φ), the tangent of Φ = 0 in y does not.
+    let e = error(
+        r#"{"name": "p", "coordinates": ["x", "y", "z"], "parameters": {"m": 1},
+        "bodies": [{"name": "b", "mass": "m", "position": ["x", "y", "z"]}],
+        "constraints": {"holonomic": ["x"], "nonholonomic": ["y_dot - z_dot"], "dependent": ["y", "x_dot"]},
+        "linearize": {"point": {"x": "0", "y": "0", "z": "0"}}}"#,
+    );
+    assert!(
+        e.contains("`constraints.dependent`: the holonomic constraints' Jacobian with respect to the dependent coordinates `y` is singular at the linearization reference"),
+        "{e}"
+    );
+}

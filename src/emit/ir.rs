@@ -169,6 +169,25 @@ pub struct LinearDoc {
     pub d_meas: ExprMatrix,
     /// Warnings.
     pub warnings: Vec<String>,
+    /// The independent coordinates and velocities of a constrained model, and the
+    /// kinematic rows of its state equations.
+    #[serde(default)]
+    pub constrained: Option<ConstrainedLinearDoc>,
+}
+
+/// [`crate::linearize::ConstrainedLinear`] as expressions.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct ConstrainedLinearDoc {
+    /// q_s, the positions of the linear model.
+    pub positions: Vec<String>,
+    /// q̇_i, its velocities.
+    pub velocities: Vec<String>,
+    /// W = ∂q/∂q_s (f × f_s).
+    pub tangent: ExprMatrix,
+    /// T_s (f_s × f_i).
+    pub velocity_map: ExprMatrix,
+    /// E (f_s × f_s).
+    pub position_rates: ExprMatrix,
 }
 
 /// Numbers of the linear model (defaults, t = 0).
@@ -261,6 +280,13 @@ fn doc_of(d: &Derivation) -> Doc {
         c_meas: m(&l.c_meas),
         d_meas: m(&l.d_meas),
         warnings: l.warnings.clone(),
+        constrained: l.constrained.as_ref().map(|cl| ConstrainedLinearDoc {
+            positions: cl.positions.clone(),
+            velocities: cl.velocities.clone(),
+            tangent: m(&cl.tangent),
+            velocity_map: m(&cl.velocity_map),
+            position_rates: m(&cl.position_rates),
+        }),
     });
     let numeric = d.numeric.as_ref().map(|n| NumericDoc {
         poles: n.poles.iter().map(|p| (p.re, p.im)).collect(),

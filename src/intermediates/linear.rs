@@ -112,9 +112,9 @@ pub fn derive(model: &Model, tape: &Tape, k: &Kinematics, eom: &Eom, lin: &Linea
     let (c, g) = linearize::split(&p);
     let (kk, n) = linearize::split(&rr);
     let time_variant = [&m_ref, &c, &g, &kk, &n, &fm].iter().any(|x| x.iter().flatten().any(|e| cas::contains(e, t)));
-    let (a, b) = linearize::symbolic_state_space(&m_ref, &c, &g, &kk, &n, &fm);
+    let (a, b) = linearize::symbolic_state_space(&m_ref, &c, &g, &kk, &n, &fm, None);
     let (c_meas, d_meas) = linearize::measurement(model, s, &here);
-    let warnings = linearize::warnings(s, &residual, &reference, t);
+    let warnings = linearize::warnings(&s.q, &residual, &reference, t);
     Linearized {
         coordinates: s.q.clone(),
         inputs: model.inputs.clone(),
@@ -133,5 +133,6 @@ pub fn derive(model: &Model, tape: &Tape, k: &Kinematics, eom: &Eom, lin: &Linea
         c_meas,
         d_meas,
         warnings,
+        constrained: None,
     }
 }

@@ -46,7 +46,13 @@ pub fn derive(model: &Model, l: &Linearized, dt: Option<f64>) -> Numeric {
     let get = |m: &Matrix| evaluate(&env, m);
     let (m, c, g, k, n, f) = (get(&l.m), get(&l.c), get(&l.g), get(&l.k), get(&l.n), get(&l.f));
     let mut warnings = Vec::new();
-    let state_space = match numeric::state_space(&m, &c, &g, &k, &n, &f) {
+    let solved = match &l.constrained {
+        None => numeric::state_space(&m, &c, &g, &k, &n, &f),
+        Some(cl) => {
+            numeric::constrained_state_space(&m, &c, &g, &k, &n, &f, &get(&cl.position_rates), &get(&cl.velocity_map))
+        }
+    };
+    let state_space = match solved {
         Ok(ab) => Some(ab),
         Err(e) => {
             warnings.push(format!("no state space form: {e}"));
@@ -54,11 +60,20 @@ pub fn derive(model: &Model, l: &Linearized, dt: Option<f64>) -> Numeric {
         }
     };
     let poles = state_space.as_ref().map(|(a, _)| numeric::poles(a)).unwrap_or_default();
-    let modes = match numeric::modes(&m, &k) {
-        Ok(md) => Some(md),
-        Err(e) => {
-            warnings.push(format!("no modes: {e}"));
-            None
+    let nonholonomic = l.constrained.as_ref().is_some_and(|cl| cl.positions.len() != cl.velocities.len());
+    let modes = if nonholonomic {
+        warnings.push(
+            "no modes: with nonholonomic constraints the linear model has more positions than velocities; the poles are those of A"
+                .to_string(),
+        );
+        None
+    } else {
+        match numeric::modes(&m, &k) {
+            Ok(md) => Some(md),
+            Err(e) => {
+                warnings.push(format!("no modes: {e}"));
+                None
+            }
         }
     };
     let discrete = match (dt, &state_space) {

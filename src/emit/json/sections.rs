@@ -35,6 +35,18 @@ pub fn linearized(l: &LinearDoc, doc: &Doc) -> Value {
     if !l.warnings.is_empty() {
         o.insert("warnings".into(), json!(l.warnings));
     }
+    if let Some(cl) = &l.constrained {
+        o.insert(
+            "constraints".into(),
+            json!({
+                "positions": cl.positions,
+                "velocities": cl.velocities,
+                "tangent": matrix(&cl.tangent),
+                "velocity_map": matrix(&cl.velocity_map),
+                "position_rates": matrix(&cl.position_rates),
+            }),
+        );
+    }
     Value::Object(o)
 }
 

@@ -128,6 +128,10 @@ struct Linear {
     equation: String,
     matrices: String,
     state: String,
+    /// The positions q_s and velocities q̇_i of a constrained model.
+    independent: Option<String>,
+    /// Whether the model has nonholonomic constraints (a kinematic row in the equation).
+    nonholonomic: bool,
     state_space: Option<String>,
     outputs: Option<String>,
     warnings: Vec<String>,

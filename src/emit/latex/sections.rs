@@ -157,9 +157,18 @@ impl Printer<'_> {
         let t = if l.time_variant { format!("({})", self.sym(&doc.time)) } else { String::new() };
         let has_inputs = !doc.inputs.is_empty();
         let rhs = if has_inputs { "\\mathbf{F}\\,\\Delta\\mathbf{u}" } else { "\\Delta\\mathbf{Q}" };
-        let equation = format!(
-            "\\mathbf{{M}}{t}\\,\\Delta\\ddot{{\\mathbf{{q}}}} + \\left(\\mathbf{{C}}{t} + \\mathbf{{G}}{t}\\right)\\Delta\\dot{{\\mathbf{{q}}}} + \\left(\\mathbf{{K}}{t} + \\mathbf{{N}}{t}\\right)\\Delta\\mathbf{{q}} = {rhs}"
+        // A constrained model: accelerations and velocities q̇_i, positions q_s.
+        let cl = l.constrained.as_ref();
+        let (vel, pos) = if cl.is_some() { ("_{i}", "_{s}") } else { ("", "") };
+        let nonholonomic = cl.filter(|c| c.positions.len() != c.velocities.len());
+        let mut equation = format!(
+            "\\mathbf{{M}}{t}\\,\\Delta\\ddot{{\\mathbf{{q}}}}{vel} + \\left(\\mathbf{{C}}{t} + \\mathbf{{G}}{t}\\right)\\Delta\\dot{{\\mathbf{{q}}}}{vel} + \\left(\\mathbf{{K}}{t} + \\mathbf{{N}}{t}\\right)\\Delta\\mathbf{{q}}{pos} = {rhs}"
         );
+        if nonholonomic.is_some() {
+            equation = format!(
+                "\\begin{{aligned}}\n    &{equation},\\\\\n    &\\Delta\\dot{{\\mathbf{{q}}}}_{{s}} = \\mathbf{{E}}{t}\\,\\Delta\\mathbf{{q}}_{{s}} + \\mathbf{{T}}_{{s}}{t}\\,\\Delta\\dot{{\\mathbf{{q}}}}_{{i}}\n  \\end{{aligned}}"
+            );
+        }
         let mut defs: Vec<Def> = [("M", &l.m), ("C", &l.c), ("G", &l.g), ("K", &l.k), ("N", &l.n)]
             .into_iter()
             .map(|(s, m)| Def::new(format!("\\mathbf{{{s}}}{t}"), s, m))
@@ -167,6 +176,17 @@ impl Printer<'_> {
         if has_inputs {
             defs.push(Def::new(format!("\\mathbf{{F}}{t}"), "F", &l.f));
         }
+        if let Some(c) = nonholonomic {
+            defs.push(Def::new(format!("\\mathbf{{E}}{t}"), "E", &c.position_rates));
+            defs.push(Def::new(format!("\\mathbf{{T}}_{{s}}{t}"), "T^{s}", &c.velocity_map));
+        }
+        let independent = cl.map(|c| {
+            format!(
+                "$\\mathbf{{q}}_{{s}} = {}$ and $\\dot{{\\mathbf{{q}}}}_{{i}} = {}$",
+                self.row_vector(&c.positions),
+                self.row_vector(&c.velocities)
+            )
+        });
         let state_space = match (&l.a, &l.b) {
             (Some(a), Some(b)) => Some(self.define(&[
                 Def::new(format!("\\mathbf{{A}}{t}"), "A", a),
@@ -196,8 +216,10 @@ impl Printer<'_> {
             equation,
             matrices: self.define(&defs),
             state: format!(
-                "\\mathbf{{z}} = \\begin{{bmatrix}} \\Delta\\mathbf{{q}} \\\\ \\Delta\\dot{{\\mathbf{{q}}}} \\end{{bmatrix}}, \\qquad \\mathbf{{u}} = {u}"
+                "\\mathbf{{z}} = \\begin{{bmatrix}} \\Delta\\mathbf{{q}}{pos} \\\\ \\Delta\\dot{{\\mathbf{{q}}}}{vel} \\end{{bmatrix}}, \\qquad \\mathbf{{u}} = {u}"
             ),
+            independent,
+            nonholonomic: nonholonomic.is_some(),
             state_space,
             outputs,
             warnings: l.warnings.iter().map(|w| text(w)).collect(),

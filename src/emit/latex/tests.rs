@@ -59,6 +59,7 @@ fn pendulum() -> Doc {
             c_meas: vec![],
             d_meas: vec![],
             warnings: vec![],
+            constrained: None,
         }),
         numeric: Some(NumericDoc {
             poles: vec![(0.0, -4.429446918), (0.0, 4.429446918)],

@@ -216,6 +216,65 @@ pub fn state_space(
     Ok((a, b))
 }
 
+/// The state-space model of a constrained linear model (see
+/// [`crate::linearize::constrained`]) with `z = [Δq_s; Δq̇_i]`:
+///
+/// ```text
+/// A = [      E          T_s    ]      B = [   0   ]
+///     [ −M⁻¹(K+N)  −M⁻¹(C+G) ]          [ M⁻¹F  ]
+/// ```
+///
+/// `m`, `c`, `g` are `f_i × f_i`, `k`, `n` are `f_i × f_s`, `e` is `f_s × f_s` and
+/// `ts` is `f_s × f_i`. Errors as [`state_space`].
+#[allow(clippy::too_many_arguments)]
+pub fn constrained_state_space(
+    m: &DMatrix<f64>,
+    c: &DMatrix<f64>,
+    g: &DMatrix<f64>,
+    k: &DMatrix<f64>,
+    n: &DMatrix<f64>,
+    f: &DMatrix<f64>,
+    e: &DMatrix<f64>,
+    ts: &DMatrix<f64>,
+) -> Result<(DMatrix<f64>, DMatrix<f64>), NumericError> {
+    let dof = m.nrows();
+    let fs = e.nrows();
+    let inputs = f.ncols();
+    check_shape("M", m, dof, dof)?;
+    check_shape("C", c, dof, dof)?;
+    check_shape("G", g, dof, dof)?;
+    check_shape("K", k, dof, fs)?;
+    check_shape("N", n, dof, fs)?;
+    check_shape("F", f, dof, inputs)?;
+    check_shape("E", e, fs, fs)?;
+    check_shape("T_s", ts, fs, dof)?;
+    let mut a = DMatrix::zeros(fs + dof, fs + dof);
+    let mut b = DMatrix::zeros(fs + dof, inputs);
+    a.view_mut((0, 0), (fs, fs)).copy_from(e);
+    a.view_mut((0, fs), (fs, dof)).copy_from(ts);
+    if dof == 0 {
+        return Ok((a, b));
+    }
+    let lu = m.clone().lu();
+    let scale = m.amax();
+    let pivot_tol = dof as f64 * f64::EPSILON * scale;
+    if scale == 0.0 || lu.u().diagonal().iter().any(|p| p.abs() <= pivot_tol) {
+        return Err(NumericError::SingularMass);
+    }
+    let mut rhs = DMatrix::zeros(dof, fs + dof + inputs);
+    rhs.columns_mut(0, fs).copy_from(&(k + n));
+    rhs.columns_mut(fs, dof).copy_from(&(c + g));
+    rhs.columns_mut(fs + dof, inputs).copy_from(f);
+    let sol = lu.solve(&rhs).ok_or(NumericError::SingularMass)?;
+    if sol.iter().any(|x| !x.is_finite()) {
+        return Err(NumericError::SingularMass);
+    }
+    a.view_mut((fs, 0), (dof, fs)).copy_from(&(-sol.columns(0, fs)));
+    a.view_mut((fs, fs), (dof, dof)).copy_from(&(-sol.columns(fs, dof)));
+    b.view_mut((fs, 0), (dof, inputs)).copy_from(&sol.columns(fs + dof, inputs));
+    Ok((a, b))
+}
+
 /// Discretises `ż = A z + B u` for a sampling interval `dt` with `u` held
 /// constant between samples (zero-order hold):
 /// `z(k+1) = A_dis z(k) + B_dis u(k)` with

@@ -8,6 +8,13 @@
 //!
 //! Symbolic A and B are given when M at the reference is diagonal or f ≤ 2 (then M⁻¹
 //! is short); otherwise they are `null` and only the numeric section has them.
+//!
+//! A model with `constraints` is linearized in its independent coordinates and
+//! velocities by [`constrained`].
+
+pub mod constrained;
+
+pub use constrained::ConstrainedLinear;
 
 use symbolica::atom::Atom;
 
@@ -54,6 +61,9 @@ pub struct Linearized {
     pub d_meas: Matrix,
     /// Things the user should know (e.g. the reference is not an equilibrium).
     pub warnings: Vec<String>,
+    /// For a model with `constraints`: the independent coordinates and velocities the
+    /// matrices refer to, and the kinematic rows of the state equations.
+    pub constrained: Option<ConstrainedLinear>,
 }
 
 /// The reference q_r(t), its inputs u_r(t), and q̇_r, q̈_r by differentiation (format
@@ -113,9 +123,9 @@ pub fn derive(model: &Model, k: &Kinematics, eom: &Eom, lin: &Linearize) -> Line
     let (c, g) = split(&p);
     let (kk, n) = split(&r);
     let time_variant = [&m, &c, &g, &kk, &n, &fm].iter().any(|x| x.iter().flatten().any(|e| cas::contains(e, t)));
-    let (a, b) = symbolic_state_space(&m, &c, &g, &kk, &n, &fm);
+    let (a, b) = symbolic_state_space(&m, &c, &g, &kk, &n, &fm, None);
     let (c_meas, d_meas) = measurement(model, s, &here);
-    let warnings = warnings(s, &residual, &reference, t);
+    let warnings = warnings(&s.q, &residual, &reference, t);
     Linearized {
         coordinates: s.q.clone(),
         inputs: model.inputs.clone(),
@@ -134,6 +144,7 @@ pub fn derive(model: &Model, k: &Kinematics, eom: &Eom, lin: &Linearize) -> Line
         c_meas,
         d_meas,
         warnings,
+        constrained: None,
     }
 }
 
@@ -145,12 +156,13 @@ pub(crate) fn split(p: &Matrix) -> (Matrix, Matrix) {
     (sym, skew)
 }
 
-pub(crate) fn warnings(s: &crate::kinematics::Symbols, residual: &[Atom], reference: &[Atom], t: &str) -> Vec<String> {
+/// The warning of a non-zero residual, one `name: value` per row (`rows` names them).
+pub(crate) fn warnings(rows: &[String], residual: &[Atom], reference: &[Atom], t: &str) -> Vec<String> {
     let nonzero: Vec<String> = residual
         .iter()
         .enumerate()
         .filter(|(_, r)| !r.is_zero())
-        .map(|(i, r)| format!("{}: {}", s.q[i], cas::to_expr(r)))
+        .map(|(i, r)| format!("{}: {}", rows[i], cas::to_expr(r)))
         .collect();
     if nonzero.is_empty() {
         return vec![];
@@ -200,6 +212,9 @@ fn add(a: &Matrix, b: &Matrix) -> Matrix {
     a.iter().zip(b).map(|(ra, rb)| ra.iter().zip(rb).map(|(x, y)| x + y).collect()).collect()
 }
 
+/// A and B from M, C, G, K, N, F where M⁻¹ is short. `top` is the kinematic block
+/// (E, T_s) of a constrained model, Δq̇_s = E Δq_s + T_s Δq̇_i; without it, Δq̇ = Δq̇
+/// (E = 0, T_s = I).
 pub(crate) fn symbolic_state_space(
     m: &Matrix,
     c: &Matrix,
@@ -207,9 +222,11 @@ pub(crate) fn symbolic_state_space(
     k: &Matrix,
     n: &Matrix,
     fm: &Matrix,
+    top: Option<(&Matrix, &Matrix)>,
 ) -> (Option<Matrix>, Option<Matrix>) {
     let Some(minv) = short_inverse(m) else { return (None, None) };
     let f = m.len();
+    let fs = k.first().map_or(f, Vec::len);
     let neg = |x: Matrix| -> Matrix {
         x.into_iter().map(|r| r.into_iter().map(|e| cas::cancel(&simplify(&-e))).collect()).collect()
     };
@@ -218,14 +235,23 @@ pub(crate) fn symbolic_state_space(
     let inp = mul(&minv, fm);
     let zero = || Atom::new();
     let mut a = Vec::new();
-    for i in 0..f {
-        a.push((0..2 * f).map(|j| if j == f + i { Atom::num(1) } else { zero() }).collect());
+    match top {
+        Some((e, ts)) => {
+            for i in 0..fs {
+                a.push(e[i].iter().chain(&ts[i]).cloned().collect());
+            }
+        }
+        None => {
+            for i in 0..f {
+                a.push((0..2 * f).map(|j| if j == f + i { Atom::num(1) } else { zero() }).collect());
+            }
+        }
     }
     for i in 0..f {
         a.push(stiff[i].iter().chain(&damp[i]).cloned().collect());
     }
     let m_in = fm.first().map_or(0, Vec::len);
-    let mut b: Matrix = (0..f).map(|_| vec![zero(); m_in]).collect();
+    let mut b: Matrix = (0..fs).map(|_| vec![zero(); m_in]).collect();
     b.extend(inp);
     (Some(a), Some(b))
 }
