@@ -636,13 +636,11 @@ fn random_env(m: &Model, rng: &mut Rng) -> Env {
 
 #[test]
 fn rolling_wheel_on_a_straight_line() {
-    // Rolling along x at the rate Omega: x = -R Omega t, beta = Omega t, y = gamma = 0.
+    // The example's reference, rolling along x at the rate Omega: x = -R Omega t,
+    // beta = Omega t, y = gamma = 0.
     // Δx' = -R Δbeta', Δy' = -R Omega Δgamma (the heading turns the velocity), the
     // reduced equations are those of the notes: M = diag(3/2 m R², m R²/4), no stiffness.
-    let d = derive_edited("rolling_wheel", &|v| {
-        v["parameters"]["Omega"] = serde_json::json!(2.0);
-        v["linearize"] = serde_json::json!({"point": {"x": "-R*Omega*t", "y": "0", "beta": "Omega*t", "gamma": "0"}});
-    });
+    let d = derive(constrained("rolling_wheel"));
     let l = linear(&d);
     let cl = l.constrained.as_ref().expect("constrained");
     assert_eq!(cl.positions, ["x", "y", "beta", "gamma"]);

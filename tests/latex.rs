@@ -413,7 +413,7 @@ fn json_and_latex_outputs_equal_the_derivation() {
         models.push((format!("random_{id}"), m));
     }
     let mut rng = common::Rng::new(13);
-    let (mut checked, mut constrained_checked) = (0, 0);
+    let (mut checked, mut constrained_checked, mut linear_checked) = (0, 0, 0);
     for (name, m) in models {
         let form = if name.starts_with("spatial") {
             eomgen::intermediates::Form::Intermediates
@@ -527,10 +527,47 @@ fn json_and_latex_outputs_equal_the_derivation() {
                     let from_json = read(reduced["generalized_forces"][k].as_str().unwrap(), &values);
                     compare(&format!("Q_r[{k}]"), menv.num(&c.q[k]), from_json, qr[k][0]);
                 }
+                if let Some(l) = &d.linearized {
+                    // The linear model in the independent coordinates and velocities.
+                    let cl = l.constrained.as_ref().expect("a constrained linear model");
+                    let (lj, fs) = (&json["linearized"], cl.positions.len());
+                    let t = if l.time_variant {
+                        format!("({})", eomgen::emit::latex::expr::latex_symbol(&doc.time))
+                    } else {
+                        String::new()
+                    };
+                    let mut parts: Vec<(&str, &str, &eomgen::kinematics::Matrix, &serde_json::Value)> = vec![
+                        ("\\mathbf{M}", "M", &l.m, &lj["M"]),
+                        ("\\mathbf{C}", "C", &l.c, &lj["C"]),
+                        ("\\mathbf{G}", "G", &l.g, &lj["G"]),
+                        ("\\mathbf{K}", "K", &l.k, &lj["K"]),
+                        ("\\mathbf{N}", "N", &l.n, &lj["N"]),
+                        ("\\mathbf{F}", "F", &l.f, &lj["F"]),
+                    ];
+                    if fs != cl.velocities.len() {
+                        parts.push(("\\mathbf{E}", "E", &cl.position_rates, &lj["constraints"]["position_rates"]));
+                        parts.push(("\\mathbf{T}_{s}", "T^{s}", &cl.velocity_map, &lj["constraints"]["velocity_map"]));
+                    }
+                    if fs < f {
+                        parts.push(("\\mathbf{W}", "W", &cl.tangent, &lj["constraints"]["tangent"]));
+                    }
+                    for (sym, entry, derived, from_json) in parts {
+                        let (rows, cols) = (derived.len(), derived.first().map_or(0, Vec::len));
+                        let tex_m = read_matrix(&eqs, &format!("{sym}{t}"), entry, rows, cols, &sy);
+                        for i in 0..rows {
+                            for j in 0..cols {
+                                let js = read(from_json[i][j].as_str().unwrap(), &values);
+                                compare(&format!("linear {sym}[{i}][{j}]"), menv.num(&derived[i][j]), js, tex_m[i][j]);
+                            }
+                        }
+                    }
+                    linear_checked += 1;
+                }
                 constrained_checked += 1;
             }
         }
     }
+    assert!(linear_checked >= 6, "{linear_checked} constrained linear models compared");
     assert!(checked > 400, "{checked} values compared");
     assert!(constrained_checked >= 12, "{constrained_checked} constrained states compared");
 }

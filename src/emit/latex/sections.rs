@@ -180,12 +180,24 @@ impl Printer<'_> {
             defs.push(Def::new(format!("\\mathbf{{E}}{t}"), "E", &c.position_rates));
             defs.push(Def::new(format!("\\mathbf{{T}}_{{s}}{t}"), "T^{s}", &c.velocity_map));
         }
+        let holonomic = cl.filter(|c| c.positions.len() < c.tangent.len());
+        if let Some(c) = holonomic {
+            defs.push(Def::new(format!("\\mathbf{{W}}{t}"), "W", &c.tangent));
+        }
         let independent = cl.map(|c| {
-            format!(
-                "$\\mathbf{{q}}_{{s}} = {}$ and $\\dot{{\\mathbf{{q}}}}_{{i}} = {}$",
+            let mut s = format!(
+                "in the independent coordinates $\\mathbf{{q}}_{{s}} = {}$ and velocities $\\dot{{\\mathbf{{q}}}}_{{i}} = {}$ (from the reduced equations",
                 self.row_vector(&c.positions),
                 self.row_vector(&c.velocities)
-            )
+            );
+            if holonomic.is_some() {
+                s.push_str("; the dependent coordinates follow on the holonomic constraints as $\\Delta\\mathbf{q} = \\mathbf{W}\\,\\Delta\\mathbf{q}_{s}$");
+            }
+            if nonholonomic.is_some() {
+                s.push_str("; the second row is the linearized velocity transform");
+            }
+            s.push(')');
+            s
         });
         let state_space = match (&l.a, &l.b) {
             (Some(a), Some(b)) => Some(self.define(&[
