@@ -1,7 +1,8 @@
 //! The generated Rust of the constrained examples (issue 15): compiled with clippy
 //! `-D warnings`, then simulated for 10 s with the generated `rhs` (z = [q; q̇_i],
-//! RK4): energy conservation of a conservative closed loop, the holonomic drift |Φ|
-//! with `project` and without, and the constraint forces against the closed form.
+//! RK4): energy conservation of a conservative closed loop and of the rolling disc, the
+//! holonomic drift |Φ| with `project` and without, and the constraint forces against the
+//! closed form.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -15,7 +16,7 @@ fn target_dir() -> PathBuf {
     Path::new(env!("CARGO_TARGET_TMPDIR")).join("generated-check-target")
 }
 
-const MODELS: [&str; 4] = ["rolling_wheel", "four_bar", "slider_crank", "disc_on_incline"];
+const MODELS: [&str; 5] = ["rolling_wheel", "four_bar", "slider_crank", "disc_on_incline", "rolling_disc"];
 
 const MAIN: &str = r#"
 use nalgebra::SVector;
@@ -66,6 +67,8 @@ fn main() {
     simulate!(four_bar, [1.0, 0.5, 1.6], [3.0]);
     simulate!(slider_crank, [0.4, 0.1, 0.35], [5.0]);
     simulate!(disc_on_incline, [0.0, 0.0], [1.0]);
+    // Leaning 0.3 rad, spinning fast enough to stay up: rolling is workless, T + V constant.
+    simulate!(rolling_disc, [0.0, 0.0, 0.0, 0.3, 0.0], [0.5, 0.0, 6.0]);
     {
         use disc_on_incline::*;
         let p = Params::default();
@@ -145,6 +148,9 @@ fn generated_constrained_models_simulate_and_conserve() {
         // Reported: without projection the loop drifts, but stays small over 10 s.
         assert!(value(&out, &free, "drift").is_finite(), "{out}");
     }
+    // SymPy's rolling disc: nonholonomic only, so no drift; the energy is kept by RK4.
+    assert!(value(&out, "rolling_disc projected=false", "energy") < 1e-8, "{out}");
+    assert!(value(&out, "rolling_disc projected=true", "drift") == 0.0, "{out}");
     assert!(value(&out, "disc_on_incline lambda", "lambda") < 1e-12, "{out}");
     assert!(value(&out, "rolling_wheel closed_form", "closed_form") < 1e-12, "{out}");
 }

@@ -226,7 +226,7 @@ fn slider_crank_constrained_and_explicit_models_agree() {
 #[test]
 fn constraint_forces_satisfy_the_full_equations() {
     // ν comes from the dependent rows of M q̈ + h = Q + Aᵀ ν; the independent rows check it.
-    for name in ["four_bar", "slider_crank", "rolling_wheel", "disc_on_incline"] {
+    for name in ["four_bar", "slider_crank", "rolling_wheel", "disc_on_incline", "rolling_disc"] {
         let d = derive(constrained(name));
         let r = reduced(&d);
         let s = &d.kinematics.symbols;

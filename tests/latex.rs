@@ -402,7 +402,7 @@ fn json_and_latex_outputs_equal_the_derivation() {
     models.push(("spatial_chain_2".into(), chain));
     // The constrained examples: T, τ, M_r, h_r, Q_r of the constraints section too.
     let constrained = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/constrained");
-    for name in ["disc_on_incline", "four_bar", "rolling_wheel", "slider_crank"] {
+    for name in ["disc_on_incline", "four_bar", "rolling_disc", "rolling_wheel", "slider_crank"] {
         models.push((name.into(), eomgen::model::load(&constrained.join(format!("{name}.json"))).unwrap()));
     }
     // Random mechanisms: relative joints (`sin(q1 + q2)`), parent frames, forces,
@@ -541,7 +541,7 @@ fn json_and_latex_outputs_equal_the_derivation() {
 fn constrained_examples_have_a_constraints_section_that_compiles() {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/constrained");
     let mut tex_of = Vec::new();
-    for name in ["disc_on_incline", "four_bar", "rolling_wheel", "slider_crank"] {
+    for name in ["disc_on_incline", "four_bar", "rolling_disc", "rolling_wheel", "slider_crank"] {
         let m = eomgen::model::load(&dir.join(format!("{name}.json"))).unwrap();
         let d = eomgen::emit::ir::doc(&eomgen::derive(m, &eomgen::Options::default()).unwrap());
         let fragment = latex(&d, &LatexOptions::default());
