@@ -38,6 +38,7 @@ script itself under `flock /tmp/eomgen-symbolica.lock` (it would wait for itself
 import argparse
 import json
 import os
+import random
 import shlex
 import shutil
 import subprocess
@@ -194,8 +195,6 @@ def main():
     eargs = [local[n] for n in enames]
     e_m = sp.lambdify(eargs, mr, modules="mpmath")
     e_rhs = sp.lambdify(eargs, qr - h, modules="mpmath")
-
-    import random
 
     rng = random.Random(args.seed)
     worst, states = 0.0, []
