@@ -545,3 +545,46 @@ fn mdof_peaks_at_the_damped_natural_frequencies() {
         }
     }
 }
+
+/// A damped pendulum of length l in the coordinates x, y with the holonomic constraint
+/// x² + y² = l² (y dependent), and the same pendulum in x alone (y = −√(l² − x²)):
+/// linearized hanging, both respond alike; the peak is near √(g/l).
+#[test]
+fn a_constrained_pendulum_responds_as_its_explicit_form() {
+    let common =
+        r#""parameters": {"m": 1.5, "l": 0.8, "g": 9.81, "d": 0.4}, "inputs": ["F"], "gravity": ["0", "-g", "0"]"#;
+    let constrained = derive(&format!(
+        r#"{{"name": "c", "coordinates": ["x", "y"], {common},
+        "bodies": [{{"name": "b", "mass": "m", "position": ["x", "y", "0"]}}],
+        "dissipation": "d/2*(x_dot^2 + y_dot^2)", "generalized_forces": ["F", "0"],
+        "constraints": {{"holonomic": ["x^2 + y^2 - l^2"], "dependent": ["y"]}},
+        "linearize": {{"point": {{"x": "0", "y": "-l"}}}}}}"#
+    ));
+    let explicit = derive(&format!(
+        r#"{{"name": "e", "coordinates": ["x"], {common},
+        "bodies": [{{"name": "b", "mass": "m", "position": ["x", "-sqrt(l^2 - x^2)", "0"]}}],
+        "dissipation": "d/2*(x_dot^2 + (x*x_dot/sqrt(l^2 - x^2))^2)", "generalized_forces": ["F"],
+        "linearize": {{"point": {{"x": "0"}}}}}}"#
+    ));
+    let (a, b) =
+        (response(&constrained, Excitation::Force, "0.05:5:200"), response(&explicit, Excitation::Force, "0.05:5:200"));
+    assert_eq!(a.outputs, ["x"]);
+    for (x, y) in a.magnitude[0][0].iter().zip(&b.magnitude[0][0]) {
+        assert!((x - y).abs() <= 1e-12 * y.abs(), "{x} vs {y}");
+    }
+    for (x, y) in a.phase_deg[0][0].iter().zip(&b.phase_deg[0][0]) {
+        assert!((x - y).abs() <= 1e-9, "{x} vs {y}");
+    }
+    let peak = a.peaks.first().expect("a resonance").frequency_hz;
+    let w0 = (9.81f64 / 0.8).sqrt();
+    assert!((peak * 2.0 * PI - w0).abs() < 0.01 * w0, "peak {peak} Hz");
+}
+
+#[test]
+fn a_nonholonomic_model_has_no_frequency_response() {
+    let p = format!("{}/examples/constrained/rolling_wheel.json", env!("CARGO_MANIFEST_DIR"));
+    let d =
+        eomgen::derive(eomgen::model::load(std::path::Path::new(&p)).unwrap(), &eomgen::Options::default()).unwrap();
+    let e = frf::plant(&d, &Excitation::Force).err().expect("an error");
+    assert!(e.to_string().starts_with("the frequency response of a model with nonholonomic constraints"), "{e}");
+}
