@@ -715,7 +715,8 @@ fn manifold_jacobian(env: &Env, r: &Reduced, xs: &[String], f: &dyn Fn(&Env) -> 
 /// and of the velocity transform on Φ = 0 (the dependent coordinates by Newton).
 #[test]
 fn constrained_linear_models_equal_finite_differences_of_the_reduced_equations() {
-    let cases: [(&str, &[(&str, f64)], &[(&str, f64)]); 4] = [
+    type Values<'a> = &'a [(&'a str, f64)];
+    let cases: [(&str, Values, Values); 4] = [
         ("four_bar", &[("theta2", 1.3)], &[("theta3", 0.0), ("theta4", 1.57)]),
         ("slider_crank", &[("phi", 0.7)], &[("psi", 0.0), ("s", 0.35)]),
         ("rolling_wheel", &[("x", 0.2), ("y", -0.4), ("beta", 0.9), ("gamma", 0.6)], &[]),

@@ -585,6 +585,6 @@ fn a_nonholonomic_model_has_no_frequency_response() {
     let p = format!("{}/examples/constrained/rolling_wheel.json", env!("CARGO_MANIFEST_DIR"));
     let d =
         eomgen::derive(eomgen::model::load(std::path::Path::new(&p)).unwrap(), &eomgen::Options::default()).unwrap();
-    let e = frf::plant(&d, &Excitation::Force).err().expect("an error");
+    let Err(e) = frf::plant(&d, &Excitation::Force) else { panic!("a frequency response") };
     assert!(e.to_string().starts_with("the frequency response of a model with nonholonomic constraints"), "{e}");
 }
