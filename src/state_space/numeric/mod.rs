@@ -178,42 +178,8 @@ pub fn state_space(
     f: &DMatrix<f64>,
 ) -> Result<(DMatrix<f64>, DMatrix<f64>), NumericError> {
     let dof = m.nrows();
-    let inputs = f.ncols();
-    check_shape("M", m, dof, dof)?;
-    check_shape("C", c, dof, dof)?;
-    check_shape("G", g, dof, dof)?;
     check_shape("K", k, dof, dof)?;
-    check_shape("N", n, dof, dof)?;
-    check_shape("F", f, dof, inputs)?;
-
-    let mut a = DMatrix::zeros(2 * dof, 2 * dof);
-    let mut b = DMatrix::zeros(2 * dof, inputs);
-    if dof == 0 {
-        return Ok((a, b));
-    }
-
-    let lu = m.clone().lu();
-    let scale = m.amax();
-    let pivot_tol = dof as f64 * f64::EPSILON * scale;
-    if scale == 0.0 || lu.u().diagonal().iter().any(|p| p.abs() <= pivot_tol) {
-        return Err(NumericError::SingularMass);
-    }
-
-    // One solve for all right-hand sides: M [X | Y | Z] = [K+N | C+G | F].
-    let mut rhs = DMatrix::zeros(dof, 2 * dof + inputs);
-    rhs.columns_mut(0, dof).copy_from(&(k + n));
-    rhs.columns_mut(dof, dof).copy_from(&(c + g));
-    rhs.columns_mut(2 * dof, inputs).copy_from(f);
-    let sol = lu.solve(&rhs).ok_or(NumericError::SingularMass)?;
-    if sol.iter().any(|x| !x.is_finite()) {
-        return Err(NumericError::SingularMass);
-    }
-
-    a.view_mut((0, dof), (dof, dof)).copy_from(&DMatrix::identity(dof, dof));
-    a.view_mut((dof, 0), (dof, dof)).copy_from(&(-sol.columns(0, dof)));
-    a.view_mut((dof, dof), (dof, dof)).copy_from(&(-sol.columns(dof, dof)));
-    b.view_mut((dof, 0), (dof, inputs)).copy_from(&sol.columns(2 * dof, inputs));
-    Ok((a, b))
+    constrained_state_space(m, c, g, k, n, f, &DMatrix::zeros(dof, dof), &DMatrix::identity(dof, dof))
 }
 
 /// The state-space model of a constrained linear model (see
