@@ -320,3 +320,15 @@ fn rheonomic_chain_agrees_with_the_expanded_form() {
     );
     compare_all("spun", m, 4);
 }
+
+/// The arm's M (composite rigid bodies) and h (backward recursion of forces and
+/// moments) are each one named intermediate, or a number: no sum over bodies is left
+/// in them (issue 14: 1,846 operations with the intermediates they need, at most
+/// 3,000).
+#[test]
+fn arm_mass_matrix_and_h_are_single_entries() {
+    let d = derive(model(&eomgen::generators::arm(7)), Form::Auto);
+    for (k, x) in d.eom.mass_matrix.iter().flatten().chain(&d.eom.h).enumerate() {
+        assert!(eomgen::cas::is_trivial(x), "entry {k}: {x}");
+    }
+}

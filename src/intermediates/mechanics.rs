@@ -21,10 +21,27 @@
 //! A point given by its inertial components is the placement from the origin in
 //! inertial components (A_IK = I, d = c).
 //!
-//! Equations of motion by projection (the Newton–Euler route; notes 3.139 with
-//! d'Alembert's forces): M = Σ m J_Sᵀ J_S + K J_Rᵀ Θ K J_R and
-//! h = Σ J_Sᵀ m (a_S − g) + K J_Rᵀ (Θ K α + K ω × Θ K ω) + ∂V_pot/∂q + ∂D/∂q̇, where the
-//! gravity term is ∂(−m g·r_S)/∂q. No product of rotation matrices is expanded.
+//! Equations of motion (the Newton–Euler route; notes 3.139 with d'Alembert's forces),
+//! by the recursions of `mechanics/recursive.rs` whenever every frame is a sequence
+//! of elementary rotations (which [`super::supports`] requires):
+//!
+//! - h by the backward recursion of forces and moments: the sites' accelerations at
+//!   q̈ = 0 minus gravity outwards in the components of each placement's own frame,
+//!   the forces m (a − g) summed inwards over the placement tree, their moments and the
+//!   bodies' Θ α + ω × Θ ω summed inwards over the frame tree, projected on each
+//!   rotation's axis (h_i = Σ_k ∂θ_k/∂q_i τ_k + Σ_s ∂c_s/∂q_i · F_s). General: any tree
+//!   of frames, any placements, angles and offsets functions of q and t.
+//! - M by composite rigid bodies (O(n²) named entries) where each rotation whose angle
+//!   depends on q turns everything placed from one site P_k rigidly and no offset
+//!   depends on q (serial arms, URDF robots, the spatial chain): the composite inertia
+//!   about P_k accumulated tip to base (a rotation and a Steiner shift per site), then
+//!   M_kl the moment of the unit motion k carried to rotation l, on l's axis.
+//! - Elsewhere (offsets that depend on q, e.g. positions in inertial components, or a
+//!   rotation that turns bodies about different points) M is the body-by-body sum
+//!   M = Σ m J_Sᵀ J_S + K J_Rᵀ Θ K J_R of the Jacobians above, O(n³) terms.
+//!
+//! Potential and dissipation add ∂V_pot/∂q + ∂D/∂q̇ to h. No product of rotation
+//! matrices is expanded.
 
 use symbolica::atom::Atom;
 
@@ -36,6 +53,8 @@ use crate::kinematics::{self, dot, BodyKinematics, Kinematics, Matrix, PointKine
 use crate::lagrange::Eom;
 use crate::linalg::cross;
 use crate::model::{Application, Axis, Model, Orientation, Placement, Site, Vec3};
+
+mod recursive;
 
 /// The derivation on intermediates.
 pub struct Output {
@@ -62,6 +81,19 @@ struct FrameQ {
     wt_i: V3,
     alpha: V3,
     alpha_i: V3,
+    /// The node of [`Engine::nodes`] whose components `w` and `alpha` are in.
+    node: usize,
+}
+
+/// One elementary rotation of the frame tree: the child's components from the parent
+/// node's by `theta` about `axis`, with cosine `c` and sine `s` (named entries).
+struct Node {
+    parent: usize,
+    axis: Axis,
+    c: Atom,
+    s: Atom,
+    theta: Atom,
+    label: String,
 }
 
 /// A point's quantities (inertial components).
@@ -104,6 +136,13 @@ struct Engine<'a> {
     s: Symbols,
     tape: Tape,
     zero_qdd: Vec<(String, Atom)>,
+    /// The frame tree, one node per elementary rotation; node 0 is the inertial frame.
+    nodes: Vec<Node>,
+    /// Whether every frame is a sequence of elementary rotations (then the recursions
+    /// apply).
+    elementary: bool,
+    /// How often each base name of the recursions was asked for.
+    fresh: std::collections::HashMap<String, usize>,
 }
 
 impl Engine<'_> {
@@ -134,6 +173,7 @@ impl Engine<'_> {
             wt_i: zero3(),
             alpha: zero3(),
             alpha_i: zero3(),
+            node: 0,
         }
     }
 
@@ -177,7 +217,7 @@ impl Engine<'_> {
         let alpha = self.bind3(alpha, &format!("al_{name}"));
         let alpha_i = add3(&add3(&p.alpha_i, &cross(&p.w_i, &rel_i)), &mat_vec(&p.a, &wp_dot));
         let alpha_i = self.bind3(alpha_i, &format!("alI_{name}"));
-        FrameQ { name: name.to_string(), a, w, w_i, jr, jr_i, wt, wt_i, alpha, alpha_i }
+        FrameQ { name: name.to_string(), a, w, w_i, jr, jr_i, wt, wt_i, alpha, alpha_i, node: p.node }
     }
 
     fn frame(&mut self, parent: &FrameQ, name: &str, o: &Orientation) -> FrameQ {
@@ -200,13 +240,17 @@ impl Engine<'_> {
                     let rate = self.s.dt(&theta);
                     let wk = scale3(&e, &rate);
                     let label = if k + 1 == steps.len() { name.to_string() } else { format!("{name}{}", k + 1) };
+                    let parent = cur.node;
                     cur = self.step(&cur, &a_pk, &wk.clone(), &wk, &label);
+                    self.nodes.push(Node { parent, axis: *axis, c, s: sn, theta, label });
+                    cur.node = self.nodes.len() - 1;
                 }
                 cur.name = name.to_string();
                 cur
             }
             other => {
                 let (a_pk, wp, wk) = kinematics::relative(&self.s, other);
+                self.elementary = false;
                 self.step(parent, &a_pk, &wp, &wk, name)
             }
         }
@@ -280,7 +324,17 @@ pub fn derive(m: &Model, k_matrix: bool) -> Output {
     taken.extend(m.points.iter().map(|p| p.name.clone()));
     taken.extend(m.latex.iter().map(|(n, _)| n.clone()));
     let zero_qdd = s.qdd.iter().map(|a| (a.clone(), Atom::new())).collect();
-    let mut e = Engine { m, s: s.clone(), tape: Tape::new(&s, taken), zero_qdd };
+    let root_node =
+        Node { parent: 0, axis: Axis::X, c: Atom::num(1), s: Atom::new(), theta: Atom::new(), label: "I".to_string() };
+    let mut e = Engine {
+        m,
+        s: s.clone(),
+        tape: Tape::new(&s, taken),
+        zero_qdd,
+        nodes: vec![root_node],
+        elementary: true,
+        fresh: Default::default(),
+    };
     let root = e.inertial();
     let mut frames: Vec<FrameQ> = Vec::new();
     for fr in &m.frames {
@@ -299,7 +353,18 @@ pub fn derive(m: &Model, k_matrix: bool) -> Output {
         }
     }
     let bodies: Vec<PointQ> = sites.bodies.iter().map(|b| b.clone().expect("every body is placed")).collect();
-    let eom_parts = equations(&mut e, &frames, &bodies);
+    let eom_parts = if e.elementary {
+        let tree = recursive::Tree::new(&e, &frames);
+        let acc = recursive::accelerations(&mut e, &frames, &tree);
+        let h = recursive::bias_forces(&mut e, &frames, &tree, &acc);
+        let mass = match recursive::mass_matrix(&mut e, &frames, &tree) {
+            Some(mass) => mass,
+            None => equations(&mut e, &frames, &bodies, false).0,
+        };
+        (mass, h)
+    } else {
+        equations(&mut e, &frames, &bodies, true)
+    };
     let force_points: Vec<Option<PointQ>> = m
         .forces
         .iter()
@@ -351,8 +416,9 @@ fn gravity(m: &Model) -> V3 {
     m.gravity.as_ref().map_or_else(zero3, |g| g.clone().map(|x| cas::to_atom(&x)))
 }
 
-/// M and h without the potential and dissipation terms of the model.
-fn equations(e: &mut Engine, frames: &[FrameQ], bodies: &[PointQ]) -> (Matrix, Vec<Atom>) {
+/// M and (with `with_h`) h without the potential and dissipation terms of the model,
+/// body by body.
+fn equations(e: &mut Engine, frames: &[FrameQ], bodies: &[PointQ], with_h: bool) -> (Matrix, Vec<Atom>) {
     let m = e.m;
     let f = e.s.dof();
     let g = gravity(m);
@@ -363,7 +429,7 @@ fn equations(e: &mut Engine, frames: &[FrameQ], bodies: &[PointQ]) -> (Matrix, V
         if !mass.is_zero() {
             let cols: Vec<usize> = (0..f).filter(|&c| !is_zero3(&p.j[c])).collect();
             let force: V3 = std::array::from_fn(|x| &mass * (&p.a[x] - &g[x]));
-            let force = e.bind3(force, &format!("F_{}", body.name));
+            let force = if with_h { e.bind3(force, &format!("F_{}", body.name)) } else { zero3() };
             for (ai, &a) in cols.iter().enumerate() {
                 for &c in &cols[ai..] {
                     mm[a][c].push(&mass * dot(&p.j[a], &p.j[c]));
@@ -374,10 +440,14 @@ fn equations(e: &mut Engine, frames: &[FrameQ], bodies: &[PointQ]) -> (Matrix, V
         let (Some(theta), Some(fi)) = (energy::inertia(m, b), body.frame) else { continue };
         let fr = &frames[fi];
         let cols: Vec<usize> = (0..f).filter(|&c| !is_zero3(&fr.jr[c])).collect();
-        let tw = energy::apply(&theta, &fr.w);
-        let tw = e.bind3(tw, &format!("L_{}", body.name));
-        let tau = add3(&energy::apply(&theta, &fr.alpha), &cross(&fr.w, &tw));
-        let tau = e.bind3(tau, &format!("T_{}", body.name));
+        let tau = if with_h {
+            let tw = energy::apply(&theta, &fr.w);
+            let tw = e.bind3(tw, &format!("L_{}", body.name));
+            let tau = add3(&energy::apply(&theta, &fr.alpha), &cross(&fr.w, &tw));
+            e.bind3(tau, &format!("T_{}", body.name))
+        } else {
+            zero3()
+        };
         let tj: Vec<V3> = cols
             .iter()
             .map(|&c| {

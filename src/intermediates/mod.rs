@@ -5,8 +5,8 @@
 //! symbols and earlier names only: the entries of each frame's rotation matrix (the
 //! parent's matrix times one elementary rotation), angular velocities and their
 //! Jacobian columns, positions, Jacobian columns and bias accelerations of points,
-//! and the per-body pieces of M and h. [`mechanics`] builds them and projects the
-//! Newton–Euler equations; [`linear`] linearizes through the list.
+//! and the recursions of M and h (composite inertias, forces and moments carried from
+//! the tips to the base). [`mechanics`] builds them; [`linear`] linearizes through the list.
 //!
 //! Which form a derivation takes is [`Form`]; the rule of [`Form::Auto`] is
 //! [`wants_intermediates`].
