@@ -1,8 +1,8 @@
-//! The generated Rust of the constrained examples (issue 15): compiled with clippy
-//! `-D warnings`, then simulated for 10 s with the generated `rhs` (z = [q; q̇_i],
-//! RK4): energy conservation of a conservative closed loop and of the rolling disc, the
-//! holonomic drift |Φ| with `project` and without, and the constraint forces against the
-//! closed form.
+//! The generated Rust of the constrained examples (issue 15): rustfmt fixed points,
+//! compiled with clippy `-D warnings`, then simulated for 10 s with the generated `rhs`
+//! (z = [q; q̇_i], RK4): energy conservation of a conservative closed loop and of the rolling disc, the
+//! holonomic drift |Φ| with `project` and without, the constraint forces against the
+//! closed form, and the linear models' A and B against the derivation's numeric section.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -63,6 +63,15 @@ macro_rules! simulate {
     }};
 }
 
+macro_rules! linear {
+    ($m:ident) => {{
+        use $m::*;
+        let lin = linear(&Params::default());
+        let all: Vec<String> = lin.a.iter().chain(lin.b.iter()).map(|x| format!("{x:e}")).collect();
+        println!("{} linear {}", stringify!($m), all.join(" "));
+    }};
+}
+
 fn main() {
     simulate!(four_bar, [1.0, 0.5, 1.6], [3.0]);
     simulate!(slider_crank, [0.4, 0.1, 0.35], [5.0]);
@@ -86,6 +95,9 @@ fn main() {
             + (zd[0] + p.r * 1.5 * 0.4_f64.cos()).abs() + (zd[1] + p.r * 1.5 * 0.4_f64.sin()).abs();
         println!("rolling_wheel closed_form={err:e}");
     }
+    // The linear models (column-major A then B).
+    linear!(rolling_wheel);
+    linear!(slider_crank);
 }
 "#;
 
@@ -125,6 +137,13 @@ fn build() -> String {
         assert!(out.status.success(), "cargo {args:?}:\n{}", String::from_utf8_lossy(&out.stderr));
         String::from_utf8(out.stdout).unwrap()
     };
+    // Every module a rustfmt fixed point (rustfmt's defaults, as for the other modules).
+    write_if_changed(&project_dir().join("rustfmt.toml"), "# defaults\n");
+    for name in MODELS {
+        let file = src.join(format!("{name}.rs"));
+        let out = Command::new("rustfmt").args(["--edition", "2021", "--check"]).arg(&file).output().unwrap();
+        assert!(out.status.success(), "rustfmt --check {name}:\n{}", String::from_utf8_lossy(&out.stdout));
+    }
     cargo(&["clippy", "--offline", "--quiet", "--lib", "--", "-D", "warnings"]);
     cargo(&["run", "--offline", "--quiet", "--release"])
 }
@@ -153,4 +172,17 @@ fn generated_constrained_models_simulate_and_conserve() {
     assert!(value(&out, "rolling_disc projected=true", "drift") == 0.0, "{out}");
     assert!(value(&out, "disc_on_incline lambda", "lambda") < 1e-12, "{out}");
     assert!(value(&out, "rolling_wheel closed_form", "closed_form") < 1e-12, "{out}");
+    // The generated linear models: A and B equal the derivation's numeric section.
+    for name in ["rolling_wheel", "slider_crank"] {
+        let line = out.lines().find(|l| l.starts_with(&format!("{name} linear "))).expect("a linear line");
+        let got: Vec<f64> = line.split_whitespace().skip(2).map(|w| w.parse().unwrap()).collect();
+        let p = Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("examples/constrained/{name}.json"));
+        let d = eomgen::derive(eomgen::model::load(&p).unwrap(), &eomgen::Options::default()).unwrap();
+        let (a, b) = d.numeric.as_ref().unwrap().state_space.as_ref().unwrap();
+        let want: Vec<f64> = a.iter().chain(b.iter()).copied().collect();
+        assert_eq!(got.len(), want.len(), "{name}: {line}");
+        for (x, y) in got.iter().zip(&want) {
+            assert!((x - y).abs() <= 1e-12 * (1.0 + y.abs()), "{name}: {x} vs {y}");
+        }
+    }
 }

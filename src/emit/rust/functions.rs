@@ -104,11 +104,16 @@ impl Functions<'_> {
         self.function("pub fn jacobians", &[T, Q, P], ret, Sink::Fill { init, places }, exprs)
     }
 
-    /// `M, C, G, K, N, F` of the linear model (A and B zero).
+    /// `M, C, G, K, N, F` of the linear model (and W, T_s, E of a constrained one; A and
+    /// B zero).
     pub(super) fn coefficients(&self, l: &crate::emit::ir::LinearDoc) -> Function {
         let mut places = Vec::new();
         let mut exprs = Vec::new();
-        for (field, m) in [("m", &l.m), ("c", &l.c), ("g", &l.g), ("k", &l.k), ("n", &l.n), ("f", &l.f)] {
+        let mut fields = vec![("m", &l.m), ("c", &l.c), ("g", &l.g), ("k", &l.k), ("n", &l.n), ("f", &l.f)];
+        if let Some(c) = &l.constrained {
+            fields.extend([("w", &c.tangent), ("ts", &c.velocity_map), ("e", &c.position_rates)]);
+        }
+        for (field, m) in fields {
             let (p, e) = matrix_places(&format!(".{field}"), m);
             places.extend(p);
             exprs.extend(e);

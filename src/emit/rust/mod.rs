@@ -156,6 +156,9 @@ struct ParamCtx {
 struct LinearCtx {
     time_variant: bool,
     nf: String,
+    /// For a constrained model: the number of positions q_s and their names.
+    ns: usize,
+    positions: String,
     warnings: Vec<String>,
     reference: Function,
     reference_inputs: Function,
@@ -223,7 +226,16 @@ impl Context {
             jacobians: f.jacobians(doc),
             linear: doc.linear.as_ref().map(|l| LinearCtx {
                 time_variant: l.time_variant,
-                nf: if doc.inputs.is_empty() { "NQ" } else { "NU" }.to_string(),
+                nf: match (doc.inputs.is_empty(), &l.constrained) {
+                    (false, _) => "NU",
+                    (true, None) => "NQ",
+                    (true, Some(_)) => "NI",
+                }
+                .to_string(),
+                ns: l.constrained.as_ref().map_or(0, |c| c.positions.len()),
+                positions: l.constrained.as_ref().map_or(String::new(), |c| {
+                    array("pub const POSITIONS: [&str; NS] = ", &quoted(&c.positions), ";", 0)
+                }),
                 warnings: l
                     .warnings
                     .iter()
