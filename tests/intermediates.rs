@@ -332,3 +332,18 @@ fn arm_mass_matrix_and_h_are_single_entries() {
         assert!(eomgen::cas::is_trivial(x), "entry {k}: {x}");
     }
 }
+
+/// Random mechanisms (relative joints and placements, parent frames, moving bases,
+/// frames spinning with time, forces at points, moments): the recursions of the
+/// intermediates route (composite-body M where the structure allows it, the backward
+/// force recursion for h) against the expanded derivation, not only on the examples.
+#[test]
+fn random_mechanisms_agree_with_the_expanded_form() {
+    let seed = common::mechanisms::seed(2024);
+    let mut supported = 0;
+    common::mechanisms::for_each(seed ^ 0x1e7, common::mechanisms::cases(40) / 2, &mut |m| {
+        supported += usize::from(eomgen::intermediates::supports(m));
+        compare_all(&m.name, m.clone(), 2);
+    });
+    assert!(supported > 0, "no random mechanism takes the intermediates route");
+}
