@@ -34,6 +34,9 @@ pub struct Reduced {
     pub dependent: Vec<String>,
     /// Indices (into the coordinates) of the dependent velocities.
     pub dependent_index: Vec<usize>,
+    /// Indices of the dependent coordinates, the names of `dependent` that are
+    /// coordinates (one per holonomic constraint), in the order written.
+    pub holonomic_dependent: Vec<usize>,
     /// Indices of the independent velocities q̇_i.
     pub independent_index: Vec<usize>,
     /// Names of q̇_i.
@@ -81,6 +84,7 @@ pub fn derive(m: &Model, k: &Kinematics, eom: &Eom) -> Result<Option<Reduced>, V
         .map(|d| s.q.iter().position(|q| q == d.strip_suffix("_dot").unwrap_or(d)).unwrap())
         .collect();
     let independent_index: Vec<usize> = (0..s.dof()).filter(|i| !dependent_index.contains(i)).collect();
+    let holonomic_dependent: Vec<usize> = c.dependent.iter().filter_map(|d| s.q.iter().position(|q| q == d)).collect();
     let (jacobian, a) = velocity_form(s, &holonomic, &nonholonomic);
     let a_d: Matrix = jacobian.iter().map(|r| dependent_index.iter().map(|&j| r[j].clone()).collect()).collect();
     check_regular(m, &a_d)?;
@@ -95,6 +99,7 @@ pub fn derive(m: &Model, k: &Kinematics, eom: &Eom) -> Result<Option<Reduced>, V
         holonomic,
         nonholonomic,
         dependent: c.dependent.clone(),
+        holonomic_dependent,
         independent_velocities: independent_index.iter().map(|&i| s.qd[i].clone()).collect(),
         dependent_index,
         independent_index,

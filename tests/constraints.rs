@@ -680,7 +680,7 @@ fn rolling_wheel_on_a_straight_line() {
 /// The holonomic-dependent coordinates for the independent coordinates already in
 /// `env`, by Newton's method on Φ = 0.
 fn complete(env: &mut Env, r: &Reduced) {
-    let dep: Vec<String> = r.dependent[..r.holonomic.len()].to_vec();
+    let dep: Vec<String> = r.dependent.iter().filter(|d| !d.ends_with("_dot")).cloned().collect();
     for _ in 0..50 {
         let phi = num_v(env, &r.holonomic);
         if phi.norm() < 1e-15 {
@@ -860,4 +860,45 @@ fn linearization_needs_a_regular_holonomic_jacobian_in_the_dependent_coordinates
         e.contains("`constraints.dependent`: the holonomic constraints' Jacobian with respect to the dependent coordinates `y` is singular at the linearization reference"),
         "{e}"
     );
+}
+
+/// `constraints.dependent` may list the names in any order: a particle on the surface
+/// x = l sin z with the velocity constraint ẏ = z ż gives the same reduced equations,
+/// the same holonomic-dependent coordinate (for `project`) and the same linear model
+/// with x (a coordinate) named first or last.
+#[test]
+fn dependent_names_may_come_in_any_order() {
+    let model = |dependent: &str| {
+        derive(
+            model::from_str(&format!(
+                r#"{{"name": "p", "coordinates": ["x", "y", "z"], "parameters": {{"m": 1.3, "l": 0.7, "g": 9.81}},
+                "bodies": [{{"name": "b", "mass": "m", "position": ["x", "y", "z"]}}], "gravity": ["-g", "0", "-g/2"],
+                "constraints": {{"holonomic": ["x - l*sin(z)"], "nonholonomic": ["y_dot - z*z_dot"], "dependent": {dependent}}},
+                "linearize": {{"point": {{"x": "l*sin(1/2)", "y": "0", "z": "1/2"}}}}}}"#
+            ))
+            .unwrap_or_else(|e| panic!("{e}")),
+        )
+    };
+    let (a, b) = (model(r#"["x", "y_dot"]"#), model(r#"["y_dot", "x"]"#));
+    let (ia, ib) = (eomgen::emit::ir::doc(&a), eomgen::emit::ir::doc(&b));
+    let (ca, cb) = (ia.constraints.as_ref().unwrap(), ib.constraints.as_ref().unwrap());
+    assert_eq!(ca.holonomic_dependent, [0]);
+    assert_eq!(cb.holonomic_dependent, [0]);
+    let (la, lb) = (linear(&a), linear(&b));
+    assert_eq!(la.constrained.as_ref().unwrap().positions, ["y", "z"]);
+    assert_eq!(lb.constrained.as_ref().unwrap().positions, ["y", "z"]);
+    let mut rng = Rng::new(43);
+    for _ in 0..3 {
+        let mut env = random_env(&a.model, &mut rng);
+        for n in ["x", "y", "z", "z_dot"] {
+            env.set(n, rng.uniform(-1.0, 1.0));
+        }
+        let (ra, rb) = (reduced(&a), reduced(&b));
+        for (what, x, y) in [("M_r", &ra.mass_matrix, &rb.mass_matrix), ("K", &la.k, &lb.k), ("C", &la.c, &lb.c)] {
+            assert_matrix_close(&num_m(&env, x), &num_m(&env, y), what);
+        }
+        assert!(close(env.num(&ra.h[0]), env.num(&rb.h[0]), 1e-12), "h_r");
+    }
+    // K is not trivial: gravity along x acts through the surface.
+    assert!(num_m(&Env::defaults(&a.model), &la.k).iter().any(|x| x.abs() > 0.1));
 }

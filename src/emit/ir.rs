@@ -324,7 +324,7 @@ fn doc_of(d: &Derivation) -> Doc {
         constraints: d.constraints.as_ref().map(|c| ConstraintsDoc {
             holonomic: v(&c.holonomic),
             holonomic_jacobian: m(&c.holonomic_jacobian),
-            holonomic_dependent: c.dependent_index[..c.holonomic.len()].to_vec(),
+            holonomic_dependent: c.holonomic_dependent.clone(),
             jacobian: m(&c.jacobian),
             dependent: c.dependent_index.clone(),
             independent: c.independent_index.clone(),

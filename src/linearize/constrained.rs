@@ -51,8 +51,7 @@ pub fn derive(model: &Model, k: &Kinematics, r: &Reduced, lin: &Linearize) -> Re
     let f = s.dof();
     let t = &s.t;
     let (reference, reference_inputs, qd_r, qdd_r) = reference_trajectory(lin, t);
-    let nh = r.holonomic.len();
-    let dependent = &r.dependent_index[..nh];
+    let dependent = &r.holonomic_dependent;
     let positions: Vec<usize> = (0..f).filter(|i| !dependent.contains(i)).collect();
     let ind = &r.independent_index;
     let fi = ind.len();
@@ -70,7 +69,7 @@ pub fn derive(model: &Model, k: &Kinematics, r: &Reduced, lin: &Linearize) -> Re
         }
     };
 
-    let w = tangent(r, &positions, dependent, &here).ok_or_else(|| vec![singular(model, nh)])?;
+    let w = tangent(r, &positions, dependent, &here).ok_or_else(|| vec![singular(&s.q, dependent)])?;
     // ∂x/∂q_s along Φ = 0: Σ_j ∂x/∂q_j W_j.
     let along = |x: &Atom| -> Vec<Atom> {
         let dq: Vec<Atom> = s.q.iter().map(|q| deriv(x, q)).collect();
@@ -186,9 +185,8 @@ fn tangent(r: &Reduced, positions: &[usize], dependent: &[usize], here: &dyn Fn(
     Some(w)
 }
 
-fn singular(model: &Model, nh: usize) -> Problem {
-    let c = model.constraints.as_ref().expect("a constrained model");
-    let names: Vec<String> = c.dependent[..nh].iter().map(|d| format!("`{d}`")).collect();
+fn singular(coordinates: &[String], dependent: &[usize]) -> Problem {
+    let names: Vec<String> = dependent.iter().map(|&d| format!("`{}`", coordinates[d])).collect();
     Problem::new(
         "constraints.dependent",
         format!(
