@@ -275,14 +275,54 @@ pub fn is_sum(a: &Atom) -> bool {
     matches!(a.as_view(), AtomView::Add(_))
 }
 
-/// `p/q` or `p` as printed by Symbolica, as an exact number if it fits in 128 bits.
+/// `p/q` or `p` as printed by Symbolica: exact if it fits in 128 bits, else rounded to
+/// a rational that does (both cut to 37 digits while the shorter keeps 19 or more, a
+/// relative error below 1e-18; else the exact value of the nearest double). A number
+/// even that cannot hold is undefined.
 fn large_rational(text: &str) -> Expr {
     let mut parts = text.trim().splitn(2, '/');
-    let p = parts.next().and_then(|x| x.trim().parse::<i128>().ok());
-    let q = parts.next().map_or(Some(1), |x| x.trim().parse::<i128>().ok());
-    match (p, q) {
-        (Some(p), Some(q)) if q > 0 => Expr::Num(p, q),
+    let (p, q) = (parts.next().unwrap_or("").trim(), parts.next().unwrap_or("1").trim());
+    if let (Ok(p), Ok(q)) = (p.parse::<i128>(), q.parse::<i128>()) {
+        if q > 0 {
+            return Expr::Num(p, q);
+        }
+    }
+    let (negative, digits) = p.strip_prefix('-').map_or((false, p), |d| (true, d));
+    let cut = digits.len().max(q.len()).saturating_sub(37);
+    let keep = |d: &str| d.get(..d.len().saturating_sub(cut)).unwrap_or("").to_string();
+    let (pk, qk) = (keep(digits), keep(q));
+    let rational = if pk.len().min(qk.len()) >= 19 {
+        pk.parse::<i128>().ok().zip(qk.parse::<i128>().ok())
+    } else {
+        dyadic(digits.parse::<f64>().unwrap_or(f64::NAN) / q.parse::<f64>().unwrap_or(f64::NAN))
+    };
+    match rational {
+        Some((n, d)) if d > 0 => {
+            let g = gcd(n.abs(), d);
+            Expr::Num(if negative { -n / g } else { n / g }, d / g)
+        }
         _ => Expr::Sym("undefined".into()),
+    }
+}
+
+/// A finite double as the exact rational n/2^k, if that fits in 128 bits.
+fn dyadic(x: f64) -> Option<(i128, i128)> {
+    if !x.is_finite() {
+        return None;
+    }
+    let (mut n, mut k) = (x, 0i32);
+    while n.fract() != 0.0 && k < 126 {
+        n *= 2.0;
+        k += 1;
+    }
+    (n.fract() == 0.0 && n.abs() < 1.7e38).then(|| (n as i128, 1i128 << k))
+}
+
+fn gcd(a: i128, b: i128) -> i128 {
+    if b == 0 {
+        a
+    } else {
+        gcd(b, a % b)
     }
 }
 
@@ -472,6 +512,24 @@ mod tests {
 
     fn roundtrip(s: &str) -> Expr {
         to_expr(&to_atom(&parse(s).unwrap()))
+    }
+
+    /// Rationals beyond 128 bits come back rounded, not undefined: a power of a long
+    /// decimal (as a linearization reference through a random state makes them), a
+    /// huge numerator over a short denominator, and a negative one.
+    #[test]
+    fn rationals_beyond_128_bits_are_rounded() {
+        let value = |e: &Expr| e.eval(&|_| None).unwrap();
+        for (text, want) in [
+            ("0.12345678901234567^5", 0.123_456_789_012_345_67_f64.powi(5)),
+            ("(10^45 + 7)/(3*10^9)", 1e36 / 3.0),
+            ("-(0.98765432109876543^4)", -0.987_654_321_098_765_4_f64.powi(4)),
+            ("3^90/2^100", 3f64.powi(90) / 2f64.powi(100)),
+        ] {
+            let e = roundtrip(text);
+            assert!(matches!(e, Expr::Num(..)), "{text}: {e:?}");
+            assert!((value(&e) - want).abs() <= 1e-15 * want.abs(), "{text}: {} vs {want}", value(&e));
+        }
     }
 
     #[test]

@@ -147,8 +147,12 @@ fn content(ts: &[Expr]) -> Option<(Vec<Expr>, Expr)> {
             (coef, factors.into_iter().map(power).collect())
         })
         .collect();
-    let (num, den) = parts.iter().fold((0i128, 1i128), |(n, d), ((a, b), _)| (gcd(n, a.abs()), lcm(d, *b)));
+    // The rational content; none where the common denominator leaves 128 bits (long
+    // decimals multiply up quickly), and then no factoring at all.
+    let (num, den) =
+        parts.iter().try_fold((0i128, 1i128), |(n, d), ((a, b), _)| Some((gcd(n, a.abs()), lcm(d, *b)?)))?;
     let num = if num == 0 { 1 } else { num };
+    let scaled: Vec<i128> = parts.iter().map(|((a, b), _)| (a / num).checked_mul(den / b)).collect::<Option<_>>()?;
     // Bases with a positive exponent in every term, at the smallest.
     let mut common: Vec<(Expr, i128)> = parts[0].1.iter().filter(|(_, k)| *k > 0).cloned().collect();
     for (_, fs) in &parts[1..] {
@@ -165,9 +169,10 @@ fn content(ts: &[Expr]) -> Option<(Vec<Expr>, Expr)> {
     }
     let rest: Vec<Expr> = parts
         .iter()
-        .map(|((a, b), fs)| {
+        .zip(scaled)
+        .map(|((_, fs), scaled)| {
             // (a/b) / (num/den), exact: den is a multiple of b and num divides a.
-            let c = (a / num * (den / b), 1);
+            let c = (scaled, 1);
             let mut left: Vec<Expr> = Vec::new();
             for (base, k) in fs {
                 let k = k - common.iter().find(|(c, _)| c == base).map_or(0, |(_, j)| *j);
@@ -209,8 +214,9 @@ fn gcd(a: i128, b: i128) -> i128 {
     }
 }
 
-fn lcm(a: i128, b: i128) -> i128 {
-    a / gcd(a, b) * b
+/// The least common multiple; `None` beyond 128 bits.
+fn lcm(a: i128, b: i128) -> Option<i128> {
+    (a / gcd(a, b)).checked_mul(b)
 }
 
 /// coef · rates as one product.
@@ -431,6 +437,16 @@ mod tests {
 
     fn n(x: &str) -> Expr {
         cas::to_expr(&cas::to_atom(&parse(x).unwrap()))
+    }
+
+    /// Coefficients whose common denominator leaves 128 bits (1/10²⁰ and 1/3⁴⁰) are not
+    /// factored; the lcm overflowed (a panic in debug builds, a wrong factor otherwise).
+    #[test]
+    fn a_content_beyond_128_bits_is_not_factored() {
+        let term = |d: i128, x: &str| Expr::Mul(vec![Expr::Num(1, d), Expr::Sym(x.into())]);
+        assert!(content(&[term(10i128.pow(20), "x"), term(3i128.pow(40), "y")]).is_none());
+        let (fs, _) = content(&[term(10i128.pow(20), "x"), term(10i128.pow(19), "y")]).unwrap();
+        assert_eq!(fs[0], Expr::Num(1, 10i128.pow(20)));
     }
 
     #[test]

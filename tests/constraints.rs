@@ -725,88 +725,104 @@ fn constrained_linear_models_equal_finite_differences_of_the_reduced_equations()
     let mut rng = Rng::new(37);
     for (name, fixed, guess) in cases {
         let base = derive(constrained(name));
-        let s = &base.kinematics.symbols;
-        let mut state = consistent_state(&base, &mut rng, fixed, guess);
-        state.set(&s.t, 0.0);
-        let r0 = reduced(&base);
-        // Reference q_r(t) = q + q̇ t with q̇ = T q̇_i + τ, and random reference inputs.
-        let qd = num_m(&state, &r0.t)
-            * DVector::from_iterator(
-                r0.independent_index.len(),
-                r0.independent_index.iter().map(|&i| state.get(&s.qd[i]).unwrap()),
-            )
-            + num_v(&state, &r0.tau);
-        let point: serde_json::Map<String, serde_json::Value> =
-            s.q.iter()
-                .enumerate()
-                .map(|(k, q)| (q.clone(), serde_json::json!(format!("{:?} + {:?}*t", state.get(q).unwrap(), qd[k]))))
-                .collect();
-        let inputs: serde_json::Map<String, serde_json::Value> = base
-            .model
-            .inputs
-            .iter()
-            .map(|u| (u.clone(), serde_json::json!(format!("{:?}", rng.uniform(-1.0, 1.0)))))
-            .collect();
-        let d = derive_edited(name, &|v| v["linearize"] = serde_json::json!({"point": point, "inputs": inputs}));
-        let (r, l) = (reduced(&d), linear(&d));
-        let cl = l.constrained.as_ref().expect("constrained");
-        let mut env = Env::defaults(&d.model);
-        env.set(&s.t, 0.0);
-        for (k, q) in s.q.iter().enumerate() {
-            env.set(q, state.get(q).unwrap());
-            env.set(&s.qd[k], qd[k]);
-        }
-        for (u, e) in d.model.inputs.iter().zip(&l.reference_inputs) {
-            env.set(u, env.num(e));
-        }
-        let qdd_names: Vec<String> = r.independent_index.iter().map(|&i| s.qdd[i].clone()).collect();
-        let residual = |e: &Env| {
-            let qdd = DVector::from_iterator(qdd_names.len(), qdd_names.iter().map(|n| e.get(n).unwrap()));
-            num_m(e, &r.mass_matrix) * qdd + num_v(e, &r.h) - num_v(e, &r.q)
-        };
-        let rates = |e: &Env| {
-            let qdi = DVector::from_iterator(
-                r.independent_index.len(),
-                r.independent_index.iter().map(|&i| e.get(&s.qd[i]).unwrap()),
-            );
-            let all = num_m(e, &r.t) * qdi + num_v(e, &r.tau);
-            DVector::from_iterator(
-                cl.positions.len(),
-                cl.positions.iter().map(|p| all[s.q.iter().position(|q| q == p).unwrap()]),
-            )
-        };
-        let coords = |e: &Env| DVector::from_iterator(s.q.len(), s.q.iter().map(|q| e.get(q).unwrap()));
-        let kn = manifold_jacobian(&env, r, &cl.positions, &residual);
-        let cg = manifold_jacobian(&env, r, &cl.velocities, &residual);
-        let f = -manifold_jacobian(&env, r, &d.model.inputs, &residual);
-        let e = manifold_jacobian(&env, r, &cl.positions, &rates);
-        let ts = manifold_jacobian(&env, r, &cl.velocities, &rates);
-        let w = manifold_jacobian(&env, r, &cl.positions, &coords);
-        let at = |x: &[Vec<Atom>]| num_m(&env, x);
-        let m = at(&l.m);
-        assert_matrix_close(&m, &num_m(&env, &r.mass_matrix), &format!("{name} M"));
-        assert_matrix_close(&(at(&l.k) + at(&l.n)), &kn, &format!("{name} K + N"));
-        assert_matrix_close(&(at(&l.c) + at(&l.g)), &cg, &format!("{name} C + G"));
-        if !d.model.inputs.is_empty() {
-            assert_matrix_close(&at(&l.f), &f, &format!("{name} F"));
-        }
-        assert_matrix_close(&at(&cl.position_rates), &e, &format!("{name} E"));
-        assert_matrix_close(&at(&cl.velocity_map), &ts, &format!("{name} T_s"));
-        assert_matrix_close(&at(&cl.tangent), &w, &format!("{name} W"));
-        // The numeric state space from these pieces.
-        let (fs, fi) = (cl.positions.len(), cl.velocities.len());
-        let minv = m.clone().try_inverse().unwrap();
-        let mut a = DMatrix::zeros(fs + fi, fs + fi);
-        a.view_mut((0, 0), (fs, fs)).copy_from(&e);
-        a.view_mut((0, fs), (fs, fi)).copy_from(&ts);
-        a.view_mut((fs, 0), (fi, fs)).copy_from(&(-&minv * &kn));
-        a.view_mut((fs, fs), (fi, fi)).copy_from(&(-&minv * &cg));
-        let (na, _) = d.numeric.as_ref().unwrap().state_space.as_ref().expect("numeric A");
-        assert_matrix_close(na, &a, &format!("{name} A"));
-        if let Some(sa) = &l.a {
-            assert_matrix_close(&at(sa), &a, &format!("{name} symbolic A"));
-        }
+        let state = consistent_state(&base, &mut rng, fixed, guess);
+        assert!(check_linear(&base, &state, &mut rng, 1e-7), "{name}");
     }
+}
+
+/// The model of `base` linearized about q_r(t) = q + q̇ t through `state` (moved to
+/// t = 0 and onto Φ = 0 there, q̇ = T q̇_i + τ) with random reference inputs: M, C + G,
+/// K + N, F, E, T_s, W and A against central differences on the constraint manifold.
+/// False if Newton finds no such state at t = 0.
+fn check_linear(base: &Derivation, state: &Env, rng: &mut Rng, tol: f64) -> bool {
+    let name = &base.model.name;
+    let s = &base.kinematics.symbols;
+    let r0 = reduced(base);
+    let mut state = state.clone();
+    state.set(&s.t, 0.0);
+    complete(&mut state, r0);
+    if num_v(&state, &r0.holonomic).norm() > 1e-12 {
+        return false;
+    }
+    let qdi0 = DVector::from_iterator(
+        r0.independent_index.len(),
+        r0.independent_index.iter().map(|&i| state.get(&s.qd[i]).unwrap()),
+    );
+    let qd = num_m(&state, &r0.t) * qdi0 + num_v(&state, &r0.tau);
+    let parse = |text: String| eomgen::parser::parse(&text).unwrap_or_else(|e| panic!("{text}: {e:?}"));
+    let point =
+        s.q.iter().enumerate().map(|(k, q)| parse(format!("({:?}) + ({:?})*{}", state.get(q).unwrap(), qd[k], s.t)));
+    let inputs = base.model.inputs.iter().map(|_| parse(format!("({:?})", rng.uniform(-1.0, 1.0))));
+    let mut m = base.model.clone();
+    m.linearize = Some(eomgen::model::Linearize { point: point.collect(), inputs: inputs.collect() });
+    let reference: Vec<String> = m.linearize.as_ref().unwrap().point.iter().map(ToString::to_string).collect();
+    let inputs: Vec<String> = m.linearize.as_ref().unwrap().inputs.iter().map(ToString::to_string).collect();
+    let d = derive(m);
+    let (r, l) = (reduced(&d), linear(&d));
+    let cl = l.constrained.as_ref().expect("constrained");
+    let mut env = Env::defaults(&d.model);
+    env.set(&s.t, 0.0);
+    for (k, q) in s.q.iter().enumerate() {
+        env.set(q, state.get(q).unwrap());
+        env.set(&s.qd[k], qd[k]);
+    }
+    for (u, e) in d.model.inputs.iter().zip(&l.reference_inputs) {
+        env.set(u, env.num(e));
+    }
+    let qdd_names: Vec<String> = r.independent_index.iter().map(|&i| s.qdd[i].clone()).collect();
+    let residual = |e: &Env| {
+        let qdd = DVector::from_iterator(qdd_names.len(), qdd_names.iter().map(|n| e.get(n).unwrap()));
+        num_m(e, &r.mass_matrix) * qdd + num_v(e, &r.h) - num_v(e, &r.q)
+    };
+    let rates = |e: &Env| {
+        let qdi = DVector::from_iterator(
+            r.independent_index.len(),
+            r.independent_index.iter().map(|&i| e.get(&s.qd[i]).unwrap()),
+        );
+        let all = num_m(e, &r.t) * qdi + num_v(e, &r.tau);
+        DVector::from_iterator(
+            cl.positions.len(),
+            cl.positions.iter().map(|p| all[s.q.iter().position(|q| q == p).unwrap()]),
+        )
+    };
+    let coords = |e: &Env| DVector::from_iterator(s.q.len(), s.q.iter().map(|q| e.get(q).unwrap()));
+    let kn = manifold_jacobian(&env, r, &cl.positions, &residual);
+    let cg = manifold_jacobian(&env, r, &cl.velocities, &residual);
+    let f = -manifold_jacobian(&env, r, &d.model.inputs, &residual);
+    let e = manifold_jacobian(&env, r, &cl.positions, &rates);
+    let ts = manifold_jacobian(&env, r, &cl.velocities, &rates);
+    let w = manifold_jacobian(&env, r, &cl.positions, &coords);
+    let at = |x: &[Vec<Atom>]| num_m(&env, x);
+    let check = |a: &DMatrix<f64>, b: &DMatrix<f64>, what: &str| {
+        assert_eq!(a.shape(), b.shape(), "{name} {what}");
+        for (x, y) in a.iter().zip(b.iter()) {
+            assert!(close(*x, *y, tol), "{name} {what} at q_r = {reference:?}, u_r = {inputs:?}:\n{a}\nvs\n{b}");
+        }
+    };
+    let mm = at(&l.m);
+    check(&mm, &num_m(&env, &r.mass_matrix), "M");
+    check(&(at(&l.k) + at(&l.n)), &kn, "K + N");
+    check(&(at(&l.c) + at(&l.g)), &cg, "C + G");
+    if !d.model.inputs.is_empty() {
+        check(&at(&l.f), &f, "F");
+    }
+    check(&at(&cl.position_rates), &e, "E");
+    check(&at(&cl.velocity_map), &ts, "T_s");
+    check(&at(&cl.tangent), &w, "W");
+    // The numeric state space from these pieces (parameter defaults, t = 0).
+    let (fs, fi) = (cl.positions.len(), cl.velocities.len());
+    let minv = mm.clone().try_inverse().unwrap();
+    let mut a = DMatrix::zeros(fs + fi, fs + fi);
+    a.view_mut((0, 0), (fs, fs)).copy_from(&e);
+    a.view_mut((0, fs), (fs, fi)).copy_from(&ts);
+    a.view_mut((fs, 0), (fi, fs)).copy_from(&(-&minv * &kn));
+    a.view_mut((fs, fs), (fi, fi)).copy_from(&(-&minv * &cg));
+    let (na, _) = d.numeric.as_ref().unwrap().state_space.as_ref().expect("numeric A");
+    check(na, &a, "A");
+    if let Some(sa) = &l.a {
+        check(&at(sa), &a, "symbolic A");
+    }
+    true
 }
 
 /// The slider-crank with its loop as constraints and with the loop solved (one
