@@ -3,20 +3,29 @@
 //! inputs at their reference values (0 where the model gives none).
 //!
 //! Newton's method on Φ(q) = h(q, 0) − Q(q, 0, u) with the exact Jacobian ∂Φ/∂q (the
-//! stiffness at q, symbolic once, then evaluated), and a backtracking line search so
-//! that each step decreases |Φ|. At the point found, the linearization (M, C = ∂Φ/∂q̇,
-//! K = ∂Φ/∂q) gives the poles and a stability verdict.
+//! stiffness at q, by the forward mode of the compiled [`Evaluator`], through the named
+//! intermediates of a robot), and a backtracking line search so that each step
+//! decreases |Φ|. At the point found, the linearization (M, C = ∂Φ/∂q̇, K = ∂Φ/∂q)
+//! gives the poles and a stability verdict.
+//!
+//! A constrained model is at rest on its constraints: h_r = Q_r at q̇_i = 0 together
+//! with the holonomic Φ_h(q, 0) = 0, every coordinate unknown. With holonomic
+//! constraints only the system is square; nonholonomic ones leave a manifold of
+//! equilibria (a wheel rests anywhere on the plane) and the step is the least-norm one,
+//! so the point found is the one nearest the guess. The poles are those of the
+//! constrained linear model in q_s and q̇_i (tangent W of Φ_h = 0, E, T_s).
 
 use nalgebra::{DMatrix, DVector};
 use serde_json::Value;
 
+use symbolica::atom::Atom;
+
 use crate::cas;
 use crate::eval::Env;
-use crate::expr::Expr;
-use crate::kinematics::Kinematics;
-use crate::lagrange::Eom;
+use crate::evaluator::Evaluator;
 use crate::model::Model;
 use crate::state_space::numeric::{self, Pole};
+use crate::Derivation;
 
 /// Newton steps before giving up.
 const MAX_STEPS: usize = 100;
@@ -36,6 +45,10 @@ pub struct Equilibrium {
     pub poles: Vec<Pole>,
     /// No pole with positive real part; `None` if M is singular at q*.
     pub stable: Option<bool>,
+    /// The directions in which the equilibrium is not isolated (the nullity of the
+    /// stiffness ∂(h − Q)/∂q at q*, of [∂(h_r − Q_r)/∂q; Φ_q] for a constrained model):
+    /// 0 for an isolated one, 1 for a robot whose first joint turns about the vertical.
+    pub free: usize,
 }
 
 /// Why a start guess is not accepted ([`parse_guess`]).
@@ -133,6 +146,9 @@ pub enum Error {
         /// The state.
         at: String,
     },
+    /// The equations cannot be compiled for evaluation.
+    #[error("the equations cannot be evaluated: {0}")]
+    Compile(String),
     /// No convergence within the step limit.
     #[error("no static equilibrium reached from the guess in {steps} Newton steps (max |h − Q| = {residual:.3e} at {at}); try another guess")]
     NoConvergence {
@@ -179,96 +195,140 @@ pub fn parse_guess(m: &Model, text: &str) -> Result<Vec<f64>, GuessError> {
     Ok(guess)
 }
 
-/// The symbolic pieces, converted once for evaluation.
-struct System {
-    /// Φ(q) = h − Q at rest.
-    phi: Vec<Expr>,
-    /// ∂Φ/∂q at rest.
-    stiffness: Vec<Vec<Expr>>,
-    /// ∂(h − Q)/∂q̇ at rest.
-    damping: Vec<Vec<Expr>>,
-    /// M(q).
-    mass: Vec<Vec<Expr>>,
+/// The compiled pieces: Φ = h − Q (of a constrained model [h_r − Q_r; Φ_holonomic])
+/// and M, evaluated with their derivatives by the [`Evaluator`] at rest.
+struct System<'a> {
+    model: &'a Model,
+    /// [h − Q] (unconstrained) or [h_r − Q_r, Φ] (constrained).
+    residual: Evaluator,
+    /// M or M_r.
+    mass: Evaluator,
+    /// T (f × f_i) and τ of a constrained model.
+    velocity: Option<Evaluator>,
+    /// Slot values at rest: parameters, inputs at the reference at t = 0.
+    slots: Vec<f64>,
+    /// The slots of q and of the velocities of the linear model (q̇ or q̇_i).
+    q_slots: Vec<usize>,
+    v_slots: Vec<usize>,
+    /// Of a constrained model: (holonomic dependent indices, the number of equations
+    /// h_r − Q_r).
+    constrained: Option<(Vec<usize>, usize)>,
 }
 
-impl System {
-    fn new(m: &Model, k: &Kinematics, eom: &Eom) -> System {
-        let s = &k.symbols;
-        let mut rest: Vec<(String, symbolica::atom::Atom)> = s.qd.iter().map(|v| (v.clone(), cas::num(0, 1))).collect();
+impl<'a> System<'a> {
+    fn new(d: &'a Derivation) -> Result<System<'a>, Error> {
+        let m = &d.model;
+        let compile = |exprs: &[Atom]| Evaluator::new(d, exprs).map_err(|e| Error::Compile(e.to_string()));
+        let (residual, mass, velocity, v_index, constrained) = match &d.constraints {
+            None => {
+                let r: Vec<Atom> = d.eom.h.iter().zip(&d.eom.q).map(|(h, q)| h - q).collect();
+                let mass: Vec<Atom> = d.eom.mass_matrix.iter().flatten().cloned().collect();
+                (compile(&r)?, compile(&mass)?, None, (0..m.dof()).collect::<Vec<_>>(), None)
+            }
+            Some(c) => {
+                let mut r: Vec<Atom> = c.h.iter().zip(&c.q).map(|(h, q)| h - q).collect();
+                let fi = r.len();
+                r.extend(c.holonomic.iter().cloned());
+                let mass: Vec<Atom> = c.mass_matrix.iter().flatten().cloned().collect();
+                let mut v: Vec<Atom> = c.t.iter().flatten().cloned().collect();
+                v.extend(c.tau.iter().cloned());
+                let constrained = Some((c.holonomic_dependent.clone(), fi));
+                (compile(&r)?, compile(&mass)?, Some(compile(&v)?), c.independent_index.clone(), constrained)
+            }
+        };
+        let layout = &residual.layout;
+        let mut slots = layout.defaults(m);
+        let env = Env::defaults(m);
         let inputs = m.linearize.as_ref().map(|l| l.inputs.clone()).unwrap_or_default();
-        for (i, u) in m.inputs.iter().enumerate() {
-            rest.push((u.clone(), inputs.get(i).map_or_else(|| cas::num(0, 1), cas::to_atom)));
+        for (i, e) in inputs.iter().enumerate().take(m.inputs.len()) {
+            slots[layout.u(i)] = env.num(&cas::to_atom(e));
         }
-        let full: Vec<_> = eom.h.iter().zip(&eom.q).map(|(h, q)| h - q).collect();
-        let phi: Vec<_> = full.iter().map(|x| cas::subs(x, &rest)).collect();
-        let expr = |a: &symbolica::atom::Atom| cas::to_expr_raw(a);
-        System {
-            stiffness: phi.iter().map(|p| s.q.iter().map(|q| expr(&cas::d(p, q))).collect()).collect(),
-            damping: full
-                .iter()
-                .map(|p| s.qd.iter().map(|v| expr(&cas::subs(&cas::d(p, v), &rest))).collect())
-                .collect(),
-            mass: eom.mass_matrix.iter().map(|r| r.iter().map(expr).collect()).collect(),
-            phi: phi.iter().map(expr).collect(),
+        let q_slots = (0..m.dof()).map(|i| layout.q(i)).collect();
+        let v_slots = v_index.iter().map(|&i| layout.qd(i)).collect();
+        Ok(System { model: m, residual, mass, velocity, slots, q_slots, v_slots, constrained })
+    }
+
+    fn at(&self, q: &[f64]) -> Vec<f64> {
+        let mut s = self.slots.clone();
+        for (k, x) in self.q_slots.iter().zip(q) {
+            s[*k] = *x;
         }
+        s
     }
-}
 
-fn at(m: &Model, q: &[f64]) -> Env {
-    let mut env = Env::defaults(m);
-    for (name, x) in m.coordinates.iter().zip(q) {
-        env.set(name, *x);
+    /// The residual at q.
+    fn residual(&self, q: &DVector<f64>) -> DVector<f64> {
+        DVector::from_vec(self.residual.values(&self.at(q.as_slice())))
     }
-    env
-}
 
-fn vector(env: &Env, xs: &[Expr]) -> DVector<f64> {
-    DVector::from_iterator(xs.len(), xs.iter().map(|x| x.eval(&|s| env.get(s)).unwrap_or(f64::NAN)))
-}
+    /// The residual and its Jacobian by q at q.
+    fn stiffness(&self, q: &DVector<f64>) -> (DVector<f64>, DMatrix<f64>) {
+        let (r, j) = self.residual.jacobian(&self.at(q.as_slice()), &self.q_slots);
+        let n = r.len();
+        (DVector::from_vec(r), DMatrix::from_row_slice(n, self.q_slots.len(), &j))
+    }
 
-fn matrix(env: &Env, xs: &[Vec<Expr>]) -> DMatrix<f64> {
-    let n = xs.len();
-    DMatrix::from_fn(n, n, |i, j| xs[i][j].eval(&|s| env.get(s)).unwrap_or(f64::NAN))
+    /// The Newton step: by LU where the Jacobian is square and regular, else the
+    /// least-norm step, which moves only across a manifold of equilibria (a joint that
+    /// gravity does not load; nonholonomic constraints, under which a wheel rests
+    /// anywhere), so the point found is the one nearest the guess.
+    fn step(&self, jac: DMatrix<f64>, f: &DVector<f64>) -> Option<DVector<f64>> {
+        if jac.is_square() {
+            if let Some(d) = jac.clone().lu().solve(&-f).filter(|d| d.iter().all(|x| x.is_finite())) {
+                return Some(d);
+            }
+        }
+        let svd = jac.svd(true, true);
+        let eps = 1e-12 * svd.singular_values.max();
+        if svd.singular_values.max() == 0.0 && f.amax() > 0.0 {
+            return None;
+        }
+        svd.solve(&-f, eps).ok()
+    }
 }
 
 fn show(m: &Model, q: &DVector<f64>) -> String {
     m.coordinates.iter().zip(q.iter()).map(|(n, x)| format!("{n} = {x:.6}")).collect::<Vec<_>>().join(", ")
 }
 
-/// Finds the static equilibrium nearest (in Newton's sense) to `guess`.
+/// Finds the static equilibrium nearest (in Newton's sense) to `guess`: h = Q at rest,
+/// or of a constrained model h_r = Q_r at q̇_i = 0 on Φ(q, 0) = 0, the dependent
+/// coordinates solved with the others. M, h, Q (and the reduced equations) are
+/// evaluated by the compiled [`Evaluator`], intermediates included; ∂/∂q and ∂/∂q̇
+/// come from its forward mode.
 ///
 /// # Errors
 ///
 /// A message naming the state if Φ is not finite there, if ∂Φ/∂q is singular (the
 /// equilibrium is not isolated, or the guess sits where the stiffness vanishes), or
 /// if no equilibrium is reached in 100 Newton steps.
-pub fn find(m: &Model, k: &Kinematics, eom: &Eom, guess: &[f64]) -> Result<Equilibrium, Error> {
+pub fn find(d: &Derivation, guess: &[f64]) -> Result<Equilibrium, Error> {
+    let m = &d.model;
     if guess.len() != m.dof() {
         return Err(Error::GuessLength { expected: m.dof(), found: guess.len() });
     }
-    let sys = System::new(m, k, eom);
+    let sys = System::new(d)?;
     let mut q = DVector::from_column_slice(guess);
-    let residual = |q: &DVector<f64>| vector(&at(m, q.as_slice()), &sys.phi);
-    let mut f = residual(&q);
+    let mut f = sys.residual(&q);
     let start = f.amax();
     for steps in 0..=MAX_STEPS {
         if !f.iter().all(|x| x.is_finite()) {
             return Err(Error::NotFinite { at: show(m, &q) });
         }
         let r = f.amax();
-        let jac = matrix(&at(m, q.as_slice()), &sys.stiffness);
-        let step = jac.clone().lu().solve(&-&f).filter(|d| d.iter().all(|x| x.is_finite()));
+        let (_, jac) = sys.stiffness(&q);
+        let step = sys.step(jac, &f).filter(|d| d.iter().all(|x| x.is_finite()));
         let converged = |d: &DVector<f64>| d.amax() <= 1e-12 * (1.0 + q.amax()) && r <= 1e-8 * (1.0 + start);
         match step {
-            _ if r == 0.0 => return Ok(finish(m, &sys, q, r, steps, guess)),
-            Some(d) if converged(&d) => return Ok(finish(m, &sys, q, r, steps, guess)),
+            _ if r == 0.0 => return Ok(finish(&sys, q, r, steps, guess)),
+            Some(d) if converged(&d) => return Ok(finish(&sys, q, r, steps, guess)),
             Some(d) => {
                 // A step no longer than 1 + |q|, halved until |Φ| decreases.
                 let mut lambda = (1.0 + q.amax()) / d.amax().max(f64::MIN_POSITIVE);
                 lambda = lambda.min(1.0);
                 loop {
                     let trial = &q + &d * lambda;
-                    let ft = residual(&trial);
+                    let ft = sys.residual(&trial);
                     if ft.amax() < r {
                         q = trial;
                         f = ft;
@@ -286,16 +346,30 @@ pub fn find(m: &Model, k: &Kinematics, eom: &Eom, guess: &[f64]) -> Result<Equil
     Err(Error::NoConvergence { steps: MAX_STEPS, residual: f.amax(), at: show(m, &q) })
 }
 
-fn finish(m: &Model, sys: &System, q: DVector<f64>, residual: f64, steps: usize, guess: &[f64]) -> Equilibrium {
-    let env = at(m, q.as_slice());
-    let f = m.dof();
-    let (mass, c, stiffness) = (matrix(&env, &sys.mass), matrix(&env, &sys.damping), matrix(&env, &sys.stiffness));
-    let zero = DMatrix::zeros(f, f);
-    let poles = match numeric::state_space(&mass, &c, &zero, &stiffness, &zero, &DMatrix::zeros(f, 0)) {
-        Ok((a, _)) => numeric::poles(&a),
-        Err(_) => vec![],
+/// The linearization at q* (M, C = ∂Φ/∂q̇, K = ∂Φ/∂q; of a constrained model in q_s and
+/// q̇_i with the tangent W of Φ = 0, E and T_s) and its poles.
+fn finish(sys: &System, q: DVector<f64>, residual: f64, steps: usize, guess: &[f64]) -> Equilibrium {
+    let slots = sys.at(q.as_slice());
+    let nv = sys.v_slots.len();
+    let mass = DMatrix::from_row_slice(nv, nv, &sys.mass.values(&slots));
+    let (_, jq) = sys.residual.jacobian(&slots, &sys.q_slots);
+    let (_, jv) = sys.residual.jacobian(&slots, &sys.v_slots);
+    let nr = jq.len() / sys.q_slots.len();
+    let jq = DMatrix::from_row_slice(nr, sys.q_slots.len(), &jq);
+    let jv = DMatrix::from_row_slice(nr, nv, &jv);
+    let solved = match (&sys.constrained, &sys.velocity) {
+        (Some((hdep, fi)), Some(velocity)) => constrained_linear(sys, velocity, &slots, hdep, *fi, &mass, &jq, &jv),
+        _ => {
+            let zero = DMatrix::zeros(nv, nv);
+            numeric::state_space(&mass, &jv, &zero, &jq, &zero, &DMatrix::zeros(nv, 0)).ok()
+        }
     };
+    let poles = solved.map(|(a, _)| numeric::poles(&a)).unwrap_or_default();
+    let svd = jq.clone().svd(false, false);
+    let tol = 1e-9 * svd.singular_values.max().max(f64::MIN_POSITIVE);
+    let rank = svd.singular_values.iter().filter(|s| **s > tol).count();
     Equilibrium {
+        free: sys.q_slots.len() - rank,
         guess: guess.to_vec(),
         point: q.iter().copied().collect(),
         residual,
@@ -303,4 +377,54 @@ fn finish(m: &Model, sys: &System, q: DVector<f64>, residual: f64, steps: usize,
         stable: (!poles.is_empty()).then(|| numeric::is_stable(&poles)),
         poles,
     }
+}
+
+/// A, B of the constrained linear model at rest (see [`crate::linearize::constrained`]).
+#[allow(clippy::too_many_arguments)]
+fn constrained_linear(
+    sys: &System,
+    velocity: &Evaluator,
+    slots: &[f64],
+    hdep: &[usize],
+    fi: usize,
+    mass: &DMatrix<f64>,
+    jq: &DMatrix<f64>,
+    jv: &DMatrix<f64>,
+) -> Option<(DMatrix<f64>, DMatrix<f64>)> {
+    let f = sys.model.dof();
+    let nh = hdep.len();
+    let qs: Vec<usize> = (0..f).filter(|i| !hdep.contains(i)).collect();
+    // W: Δq = W Δq_s on Φ = 0; the rows of Φ are the last nh rows of jq.
+    let mut w = DMatrix::zeros(f, qs.len());
+    for (c, &i) in qs.iter().enumerate() {
+        w[(i, c)] = 1.0;
+    }
+    if nh > 0 {
+        let phi_q = jq.rows(fi, nh);
+        let phi_d = DMatrix::from_fn(nh, nh, |r, c| phi_q[(r, hdep[c])]);
+        let phi_s = DMatrix::from_fn(nh, qs.len(), |r, c| phi_q[(r, qs[c])]);
+        let wd = phi_d.lu().solve(&-phi_s)?;
+        for (r, &i) in hdep.iter().enumerate() {
+            w.set_row(i, &wd.row(r));
+        }
+    }
+    let k = jq.rows(0, fi) * &w;
+    let c = jv.rows(0, fi).into_owned();
+    // T_s and E = ∂τ_s/∂q W (at q̇_i = 0 the term T_s q̇_i drops out).
+    let (v, dv) = velocity.jacobian(slots, &sys.q_slots);
+    let ts = DMatrix::from_fn(qs.len(), fi, |r, col| v[qs[r] * fi + col]);
+    let dtau = DMatrix::from_fn(qs.len(), f, |r, col| dv[(f * fi + qs[r]) * f + col]);
+    let e = dtau * &w;
+    let zero = DMatrix::zeros(fi, fi);
+    numeric::constrained_state_space(
+        mass,
+        &c,
+        &zero,
+        &k,
+        &DMatrix::zeros(fi, qs.len()),
+        &DMatrix::zeros(fi, 0),
+        &e,
+        &ts,
+    )
+    .ok()
 }

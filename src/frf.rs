@@ -18,8 +18,10 @@
 //! −∂(h − Q)/∂x₀ − iΩ ∂(h − Q)/∂ẋ₀ (notes 4.119, 4.123, 5.13).
 
 use nalgebra::{Complex, DMatrix};
+use symbolica::atom::Atom;
 
 use crate::eval::Env;
+use crate::evaluator::Evaluator;
 use crate::model::Model;
 use crate::Derivation;
 
@@ -42,9 +44,9 @@ pub enum Error {
     /// A model without a linearization.
     #[error("the frequency response needs a linear model\n  hint: add a `linearize` reference to the model (or pass --point)")]
     NotLinear,
-    /// A model with nonholonomic constraints (its linear model is not of second order).
-    #[error("the frequency response of a model with nonholonomic constraints is not available: its linear model has more positions than velocities\n  hint: use the poles and A, B of the `numeric` section, or simulate the model")]
-    Nonholonomic,
+    /// The equations cannot be compiled for evaluation.
+    #[error("the equations cannot be evaluated: {0}")]
+    Evaluation(String),
     /// A ground-motion name that is not a parameter.
     #[error("--frf-excitation: `{name}` is not a parameter of the model\n  hint: the ground motion and its rate must be parameters (default 0) used in V, D, the forces or the outputs; the model has: {parameters}")]
     NotAParameter {
@@ -410,6 +412,11 @@ fn refine(
 }
 
 /// The plant of a derivation with a numeric linear model, for `excitation`.
+///
+/// A model with nonholonomic constraints has a linear model of first order in
+/// z = [Δq_s; Δq̇_i] (more positions than velocities); its plant is written as the
+/// dynamic stiffness iΩ I − A of that state (M = 0, C = I, K = −A), so that
+/// H = C_z (iΩ I − A)⁻¹ B + D with the same solver, B = [0; M⁻¹ F].
 pub fn plant(d: &Derivation, excitation: &Excitation) -> Result<Plant, Error> {
     let (Some(l), Some(n)) = (&d.linearized, &d.numeric) else {
         return Err(Error::NotLinear);
@@ -418,43 +425,85 @@ pub fn plant(d: &Derivation, excitation: &Excitation) -> Result<Plant, Error> {
     let (m, c, g, k, nn, f) = (get("M"), get("C"), get("G"), get("K"), get("N"), get("F"));
     let model = &d.model;
     let dof = m.nrows();
+    let nonholonomic = l.constrained.as_ref().is_some_and(|cl| cl.positions.len() != cl.velocities.len());
     // The coordinates of the linear model: q_s of a constrained model.
     let coordinates = match &l.constrained {
-        Some(cl) if cl.positions.len() != cl.velocities.len() => return Err(Error::Nonholonomic),
         Some(cl) => cl.positions.clone(),
         None => model.coordinates.clone(),
     };
     let env = reference_env(d);
-    let (cq, cv, dm, outputs) = if model.outputs.is_empty() {
-        (DMatrix::identity(dof, dof), DMatrix::zeros(dof, dof), DMatrix::zeros(dof, f.ncols()), coordinates.clone())
-    } else {
-        let cm = crate::state_space::evaluate(&env, &l.c_meas);
-        let dm = crate::state_space::evaluate(&env, &l.d_meas);
-        let cq = cm.columns(0, dof).into_owned();
-        let cv = cm.columns(dof, dof).into_owned();
-        (cq, cv, dm, model.outputs.iter().map(|(n, _)| n.clone()).collect())
-    };
-    let inputs: Vec<String> = if model.inputs.is_empty() {
-        coordinates.iter().map(|q| format!("Q_{q}")).collect()
-    } else {
+    let inputs: Vec<String> = if !model.inputs.is_empty() {
         model.inputs.clone()
+    } else if let Some(cl) = l.constrained.as_ref().filter(|_| nonholonomic) {
+        cl.velocities.iter().map(|v| format!("Q_{}", v.strip_suffix("_dot").unwrap_or(v))).collect()
+    } else {
+        coordinates.iter().map(|q| format!("Q_{q}")).collect()
     };
-    let mut p = Plant::new(m, c + g, k + nn, f, cq, cv, dm, inputs, outputs);
+    let mut p = if nonholonomic {
+        let Some((a, b)) = &n.state_space else { return Err(Error::NotLinear) };
+        let ns = coordinates.len();
+        let nz = a.nrows();
+        let (cz, dm, outputs) = if model.outputs.is_empty() {
+            let mut cz = DMatrix::zeros(ns, nz);
+            cz.view_mut((0, 0), (ns, ns)).fill_with_identity();
+            (cz, DMatrix::zeros(ns, b.ncols()), coordinates.clone())
+        } else {
+            let cm = crate::state_space::evaluate(&env, &l.c_meas);
+            let dm = crate::state_space::evaluate(&env, &l.d_meas);
+            (cm, dm, model.outputs.iter().map(|(n, _)| n.clone()).collect())
+        };
+        let zero = DMatrix::zeros(nz, nz);
+        Plant::new(
+            zero,
+            DMatrix::identity(nz, nz),
+            -a,
+            b.clone(),
+            cz.clone(),
+            DMatrix::zeros(cz.nrows(), nz),
+            dm,
+            inputs,
+            outputs,
+        )
+    } else {
+        let (cq, cv, dm, outputs) = if model.outputs.is_empty() {
+            (DMatrix::identity(dof, dof), DMatrix::zeros(dof, dof), DMatrix::zeros(dof, f.ncols()), coordinates.clone())
+        } else {
+            let cm = crate::state_space::evaluate(&env, &l.c_meas);
+            let dm = crate::state_space::evaluate(&env, &l.d_meas);
+            let cq = cm.columns(0, dof).into_owned();
+            let cv = cm.columns(dof, dof).into_owned();
+            (cq, cv, dm, model.outputs.iter().map(|(n, _)| n.clone()).collect())
+        };
+        Plant::new(m.clone(), c + g, k + nn, f, cq, cv, dm, inputs, outputs)
+    };
+    // A force column of the second-order equations as one of the plant's: [0; M⁻¹ f]
+    // in the first-order state.
+    let lift = |col: DMatrix<f64>| -> Result<DMatrix<f64>, Error> {
+        if !nonholonomic {
+            return Ok(col);
+        }
+        let nz = p_states(&n.state_space);
+        let x = m.clone().lu().solve(&col).ok_or(Error::NotLinear)?;
+        let mut z = DMatrix::zeros(nz, col.ncols());
+        z.view_mut((nz - dof, 0), (dof, col.ncols())).copy_from(&x);
+        Ok(z)
+    };
     match excitation {
         Excitation::Force => {}
         Excitation::Unbalance => p.power = 2,
         Excitation::Ground { displacement, rate } => {
-            let (f0, d0) = ground_column(d, &env, displacement)?;
-            p.f0 = f0;
+            let ground = Ground::new(d, &env)?;
+            let (f0, d0) = ground.column(displacement)?;
+            p.f0 = lift(f0)?;
             p.d0 = d0;
             match rate {
                 Some(v) => {
-                    let (f1, d1) = ground_column(d, &env, v)?;
-                    p.f1 = f1;
+                    let (f1, d1) = ground.column(v)?;
+                    p.f1 = lift(f1)?;
                     p.d1 = d1;
                 }
                 None => {
-                    p.f1 = DMatrix::zeros(dof, 1);
+                    p.f1 = DMatrix::zeros(p.f0.nrows(), 1);
                     p.d1 = DMatrix::zeros(p.outputs.len(), 1);
                 }
             }
@@ -462,6 +511,10 @@ pub fn plant(d: &Derivation, excitation: &Excitation) -> Result<Plant, Error> {
         }
     }
     Ok(p)
+}
+
+fn p_states(ab: &Option<(DMatrix<f64>, DMatrix<f64>)>) -> usize {
+    ab.as_ref().map_or(0, |(a, _)| a.nrows())
 }
 
 /// Values at the reference (t = 0): parameters, q_r, q̇_r, q̈_r and u_r.
@@ -485,26 +538,43 @@ fn reference_env(d: &Derivation) -> Env {
     env
 }
 
-/// −∂(h − Q)/∂p and ∂y/∂p at the reference, for the parameter p.
-fn ground_column(d: &Derivation, env: &Env, p: &str) -> Result<(DMatrix<f64>, DMatrix<f64>), Error> {
-    let model = &d.model;
-    if !model.parameters.iter().any(|(n, _)| n == p) {
-        let names: Vec<&str> = model.parameters.iter().map(|(n, _)| n.as_str()).collect();
-        return Err(Error::NotAParameter { name: p.to_string(), parameters: names.join(", ") });
+/// h − Q (of the reduced equations of a constrained model, which the linear model is
+/// taken from) and the outputs y, compiled with the derivation's intermediates, at
+/// the reference.
+struct Ground<'a> {
+    d: &'a Derivation,
+    program: Evaluator,
+    slots: Vec<f64>,
+}
+
+impl<'a> Ground<'a> {
+    fn new(d: &'a Derivation, env: &Env) -> Result<Ground<'a>, Error> {
+        let (h, q) = match &d.constraints {
+            Some(r) => (&r.h, &r.q),
+            None => (&d.eom.h, &d.eom.q),
+        };
+        let mut exprs: Vec<Atom> = h.iter().zip(q).map(|(h, q)| h - q).collect();
+        exprs.extend(d.model.outputs.iter().map(|(_, y)| crate::cas::to_atom(y)));
+        let program = Evaluator::new(d, &exprs).map_err(|e| Error::Evaluation(e.to_string()))?;
+        let slots = program.layout.names.iter().map(|n| env.get(n).unwrap_or(0.0)).collect();
+        Ok(Ground { d, program, slots })
     }
-    // −∂(h − Q)/∂p of the equations the linear model is taken from (the reduced ones
-    // of a constrained model).
-    let (h, q) = match &d.constraints {
-        Some(r) => (&r.h, &r.q),
-        None => (&d.eom.h, &d.eom.q),
-    };
-    let dof = h.len();
-    let f = DMatrix::from_fn(dof, 1, |i, _| -env.num(&crate::cas::d(&(&h[i] - &q[i]), p)));
-    let y = DMatrix::from_fn(model.outputs.len(), 1, |o, _| {
-        env.num(&crate::cas::d(&crate::cas::to_atom(&model.outputs[o].1), p))
-    });
-    let y = if model.outputs.is_empty() { DMatrix::zeros(dof, 1) } else { y };
-    Ok((f, y))
+
+    /// −∂(h − Q)/∂p and ∂y/∂p at the reference, for the parameter p, by the forward mode
+    /// of the evaluator (through the intermediates by the chain rule).
+    fn column(&self, p: &str) -> Result<(DMatrix<f64>, DMatrix<f64>), Error> {
+        let model = &self.d.model;
+        let Some(slot) = model.parameters.iter().position(|(n, _)| n == p) else {
+            let names: Vec<&str> = model.parameters.iter().map(|(n, _)| n.as_str()).collect();
+            return Err(Error::NotAParameter { name: p.to_string(), parameters: names.join(", ") });
+        };
+        let (_, jac) = self.program.jacobian(&self.slots, &[self.program.layout.p(slot)]);
+        let ny = model.outputs.len();
+        let dof = jac.len() - ny;
+        let f = DMatrix::from_fn(dof, 1, |i, _| -jac[i]);
+        let y = if ny == 0 { DMatrix::zeros(dof, 1) } else { DMatrix::from_fn(ny, 1, |o, _| jac[dof + o]) };
+        Ok((f, y))
+    }
 }
 
 /// A pgfplots figure of the magnification curves |H| against frequency (log axes),

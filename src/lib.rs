@@ -28,6 +28,7 @@ pub mod emit;
 pub mod energy;
 pub mod equilibrium;
 pub mod eval;
+pub mod evaluator;
 pub mod expr;
 pub mod frf;
 pub mod generators;
@@ -226,7 +227,7 @@ pub fn derive_with_progress(
     };
     if let Some(guess) = &options.equilibrium {
         progress("static equilibrium");
-        d.equilibrium = Some(equilibrium::find(&d.model, &d.kinematics, &d.eom, guess)?);
+        d.equilibrium = Some(equilibrium::find(&d, guess)?);
     }
     Ok(d)
 }

@@ -10,148 +10,17 @@
 //! compile time, none per step).
 
 use std::cell::RefCell;
-use std::collections::HashMap;
 
 use nalgebra::{DMatrix, DVector};
 use serde_json::Value;
 
 use crate::cas;
-use crate::expr::{Expr, Func};
+use crate::evaluator::{Evaluator, Layout};
+use crate::expr::Expr;
 use crate::model::Model;
 use crate::Derivation;
 
-/// One instruction; its result goes to the register of its own index.
-#[derive(Clone, Debug)]
-enum Ins {
-    Const(f64),
-    Load(usize),
-    Add(usize, usize),
-    Mul(usize, usize),
-    PowI(usize, i32),
-    PowF(usize, usize),
-    Sqrt(usize),
-    Sin(usize),
-    Cos(usize),
-    Tan(usize),
-    Exp(usize),
-    Log(usize),
-    /// Any other function of one argument.
-    Fun(Func, usize),
-    Atan2(usize, usize),
-}
-
-/// Compiled expressions: evaluate with [`Program::eval`].
-#[derive(Clone, Debug)]
-pub struct Program {
-    ins: Vec<Ins>,
-    outputs: Vec<usize>,
-    regs: RefCell<Vec<f64>>,
-}
-
-/// Where a symbol's value comes from.
-#[derive(Clone, Debug)]
-pub enum Source {
-    /// Index into the slots passed to [`Program::eval`].
-    Slot(usize),
-    /// A constant (a parameter's default).
-    Const(f64),
-    /// An expression compiled in place (an input given as a function of t).
-    Expr(Expr),
-}
-
-struct Compiler<'a> {
-    ins: Vec<Ins>,
-    memo: HashMap<Expr, usize>,
-    symbols: &'a HashMap<String, Source>,
-    depth: usize,
-}
-
-impl Compiler<'_> {
-    fn push(&mut self, i: Ins) -> usize {
-        self.ins.push(i);
-        self.ins.len() - 1
-    }
-
-    fn compile(&mut self, e: &Expr) -> Result<usize, CompileError> {
-        if let Some(&r) = self.memo.get(e) {
-            return Ok(r);
-        }
-        let r = match e {
-            Expr::Num(n, d) => self.push(Ins::Const(*n as f64 / *d as f64)),
-            Expr::Pi => self.push(Ins::Const(std::f64::consts::PI)),
-            Expr::Sym(s) => match self.symbols.get(s) {
-                Some(Source::Slot(k)) => self.push(Ins::Load(*k)),
-                Some(Source::Const(v)) => self.push(Ins::Const(*v)),
-                Some(Source::Expr(x)) => {
-                    self.depth += 1;
-                    if self.depth > 64 {
-                        return Err(CompileError::Recursive(s.clone()));
-                    }
-                    let x = x.clone();
-                    let r = self.compile(&x)?;
-                    self.depth -= 1;
-                    r
-                }
-                None => return Err(CompileError::Unbound(s.clone())),
-            },
-            Expr::Add(xs) | Expr::Mul(xs) => {
-                let mut acc = self.compile(&xs[0])?;
-                for x in &xs[1..] {
-                    let r = self.compile(x)?;
-                    acc = self.push(if matches!(e, Expr::Add(_)) { Ins::Add(acc, r) } else { Ins::Mul(acc, r) });
-                }
-                acc
-            }
-            Expr::Pow(b, x) => {
-                let base = self.compile(b)?;
-                match **x {
-                    Expr::Num(n, 1) if n.abs() < 1 << 20 => self.push(Ins::PowI(base, n as i32)),
-                    Expr::Num(1, 2) => self.push(Ins::Sqrt(base)),
-                    Expr::Num(-1, 2) => {
-                        let s = self.push(Ins::Sqrt(base));
-                        self.push(Ins::PowI(s, -1))
-                    }
-                    _ => {
-                        let ex = self.compile(x)?;
-                        self.push(Ins::PowF(base, ex))
-                    }
-                }
-            }
-            Expr::Fun(f, xs) => {
-                let a = self.compile(&xs[0])?;
-                let op = match f {
-                    Func::Sin => Ins::Sin(a),
-                    Func::Cos => Ins::Cos(a),
-                    Func::Tan => Ins::Tan(a),
-                    Func::Exp => Ins::Exp(a),
-                    Func::Log => Ins::Log(a),
-                    Func::Atan2 => {
-                        let x = self.compile(xs.get(1).ok_or(CompileError::Atan2Arguments)?)?;
-                        Ins::Atan2(a, x)
-                    }
-                    f => Ins::Fun(*f, a),
-                };
-                self.push(op)
-            }
-        };
-        self.memo.insert(e.clone(), r);
-        Ok(r)
-    }
-}
-
-/// Why the evaluator of a set of expressions cannot be compiled.
-#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
-pub enum CompileError {
-    /// A symbol whose definition refers back to itself.
-    #[error("`{0}` is defined in terms of itself")]
-    Recursive(String),
-    /// A symbol without a value.
-    #[error("no value for `{0}`")]
-    Unbound(String),
-    /// `atan2` with one argument.
-    #[error("atan2 needs two arguments")]
-    Atan2Arguments,
-}
+pub use crate::evaluator::{CompileError, Program, Source};
 
 /// Why a simulation cannot run, or stopped.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
@@ -179,57 +48,28 @@ pub enum Error {
     /// The solution left the finite numbers.
     #[error("the solution is not finite at t = {0} s\n  hint: check the model and --initial values")]
     NotFinite(f64),
+    /// The constraint Jacobian in the dependent velocities, A_d, is singular.
+    #[error("the constraint Jacobian A_d in the dependent velocities {dependent} is singular at t = {t} s, {state}\n  hint: the mechanism reached a position where the constraints do not determine the dependent velocities (a dead centre); choose other `constraints.dependent`, or stop before it with --t-end")]
+    Singular {
+        /// The time.
+        t: f64,
+        /// The coordinates there.
+        state: String,
+        /// The dependent velocities.
+        dependent: String,
+    },
+    /// Newton's method did not bring the coordinates back onto Φ = 0.
+    #[error("the projection onto the holonomic constraints failed at t = {t} s (max |Φ| = {residual:.3e})\n  hint: tighten --rtol/--atol or shorten --dt-out")]
+    Projection {
+        /// The time.
+        t: f64,
+        /// max |Φ| after the Newton steps.
+        residual: f64,
+    },
 }
 
 fn argument(path: String, message: String, hint: Option<String>) -> Error {
     Error::Argument { path, message, hint }
-}
-
-impl Program {
-    /// Compiles `exprs`; `symbols` says where each symbol's value comes from.
-    pub fn compile(exprs: &[Expr], symbols: &HashMap<String, Source>) -> Result<Program, CompileError> {
-        let mut c = Compiler { ins: Vec::new(), memo: HashMap::new(), symbols, depth: 0 };
-        let outputs = exprs.iter().map(|e| c.compile(e)).collect::<Result<Vec<_>, _>>()?;
-        let n = c.ins.len();
-        Ok(Program { ins: c.ins, outputs, regs: RefCell::new(vec![0.0; n]) })
-    }
-
-    /// The number of instructions.
-    pub fn len(&self) -> usize {
-        self.ins.len()
-    }
-
-    /// Whether there are no instructions.
-    pub fn is_empty(&self) -> bool {
-        self.ins.is_empty()
-    }
-
-    /// Evaluates every output at `slots` into `out`.
-    pub fn eval(&self, slots: &[f64], out: &mut [f64]) {
-        let mut regs = self.regs.borrow_mut();
-        let r = regs.as_mut_slice();
-        for k in 0..self.ins.len() {
-            r[k] = match self.ins[k] {
-                Ins::Const(v) => v,
-                Ins::Load(s) => slots[s],
-                Ins::Add(a, b) => r[a] + r[b],
-                Ins::Mul(a, b) => r[a] * r[b],
-                Ins::PowI(a, n) => r[a].powi(n),
-                Ins::PowF(a, b) => r[a].powf(r[b]),
-                Ins::Sqrt(a) => r[a].sqrt(),
-                Ins::Sin(a) => r[a].sin(),
-                Ins::Cos(a) => r[a].cos(),
-                Ins::Tan(a) => r[a].tan(),
-                Ins::Exp(a) => r[a].exp(),
-                Ins::Log(a) => r[a].ln(),
-                Ins::Fun(f, a) => f.eval(&[r[a]]),
-                Ins::Atan2(a, b) => r[a].atan2(r[b]),
-            };
-        }
-        for (o, &k) in out.iter_mut().zip(&self.outputs) {
-            *o = r[k];
-        }
-    }
 }
 
 /// What to simulate.
@@ -256,7 +96,8 @@ pub struct Trajectory {
     pub coordinates: Vec<String>,
     /// Output times.
     pub t: Vec<f64>,
-    /// [q, q̇] per time.
+    /// [q, q̇] per time (every coordinate and velocity, the dependent ones of a
+    /// constrained model included).
     pub states: Vec<Vec<f64>>,
     /// T per time.
     pub kinetic: Vec<f64>,
@@ -266,10 +107,32 @@ pub struct Trajectory {
     pub work: Vec<f64>,
     /// ∫ 2D dt per time.
     pub dissipated: Vec<f64>,
-    /// Whether T, V or D depend on t (the balance then does not hold as written).
+    /// Whether T, V or D depend on t, or a constraint does (the balance then does not
+    /// hold as written).
     pub rheonomic: bool,
     /// Integrator statistics: accepted steps, rejected steps, rhs evaluations.
     pub steps: (u32, u32, u32),
+    /// The names of the constraint forces (`lambda_1`, …, `mu_1`, …); empty for a model
+    /// without constraints.
+    pub force_names: Vec<String>,
+    /// The constraint forces λ, μ per time.
+    pub forces: Vec<Vec<f64>>,
+    /// Of a constrained model: how well the constraints held.
+    pub constraints: Option<ConstraintReport>,
+}
+
+/// How well the constraints held along a constrained simulation.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ConstraintReport {
+    /// max |Φ| at the output times, before each projection onto Φ = 0 (the drift of
+    /// one output interval).
+    pub drift: f64,
+    /// max |Φ| at the output times after projection (what the CSV holds).
+    pub holonomic: f64,
+    /// max |Ψ| at the output times.
+    pub nonholonomic: f64,
+    /// The projections onto Φ = 0.
+    pub projections: usize,
 }
 
 impl Trajectory {
@@ -284,7 +147,7 @@ impl Trajectory {
         self.energy(n) - self.energy(0) - (self.work[n] - self.dissipated[n])
     }
 
-    /// The CSV text: `t,<coordinates>,<velocities>,T,V,E`.
+    /// The CSV text: `t,<coordinates>,<velocities>[,<constraint forces>],T,V,E`.
     pub fn csv(&self) -> String {
         let mut s = String::from("t");
         for q in &self.coordinates {
@@ -295,11 +158,20 @@ impl Trajectory {
             s.push(',');
             s.push_str(&Model::velocity(q));
         }
+        for n in &self.force_names {
+            s.push(',');
+            s.push_str(n);
+        }
         s.push_str(",T,V,E\n");
         for k in 0..self.t.len() {
             s.push_str(&format!("{}", self.t[k]));
             for x in &self.states[k] {
                 s.push_str(&format!(",{x}"));
+            }
+            if let Some(fs) = self.forces.get(k) {
+                for x in fs {
+                    s.push_str(&format!(",{x}"));
+                }
             }
             s.push_str(&format!(",{},{},{}\n", self.kinetic[k], self.potential[k], self.energy(k)));
         }
@@ -328,110 +200,279 @@ impl Trajectory {
             ));
         }
         if self.rheonomic {
-            s.push_str("note: T, V or D depend on t explicitly; the balance above leaves out ∂(T + V)/∂t\n");
+            s.push_str("note: T, V, D or a constraint depend on t explicitly; the balance above leaves out ∂(T + V)/∂t and the work of the constraint forces\n");
+        }
+        if let Some(c) = &self.constraints {
+            s.push_str(&format!(
+                "constraints: max |Φ| = {:.3e} (before each of {} projections onto Φ = 0: {:.3e}), max |Ψ| = {:.3e}\n",
+                c.holonomic, c.projections, c.drift, c.nonholonomic
+            ));
         }
         s
     }
 }
 
+/// The reduced equations of a constrained model (notes 2.2.8): the state is
+/// [q, q̇_i], the dependent velocities follow from q̇ = T q̇_i + τ.
+struct Constrained {
+    /// Indices of q̇_i.
+    ind: Vec<usize>,
+    /// Indices of the holonomic dependent coordinates (Newton on Φ = 0).
+    hdep: Vec<usize>,
+    /// Names of the dependent velocities (for the singular-A_d error).
+    dependent: Vec<String>,
+    /// [T (row-major, f × f_i), τ] in q, t.
+    velocity: Evaluator,
+    /// Φ.
+    phi: Evaluator,
+    /// Ψ.
+    psi: Evaluator,
+    /// λ, μ in q, q̇, q̈_i, t.
+    forces: Evaluator,
+}
+
 /// The compiled model: q̈ and the energies at a state.
 pub struct Simulator {
     f: usize,
-    rhs: Program,
-    energy: Program,
-    /// q, q̇, t slots.
+    layout: Layout,
+    /// M, h, Q, 2D; of a constrained model M_r, h_r, Q_r, Q, 2D.
+    rhs: Evaluator,
+    /// T, V.
+    energy: Evaluator,
+    constrained: Option<Constrained>,
+    /// Every slot of [`Layout`].
     slots: RefCell<Vec<f64>>,
     out: RefCell<Vec<f64>>,
     rheonomic: bool,
+    /// The first state at which A_d was singular: (t, q).
+    singular: RefCell<Option<(f64, Vec<f64>)>>,
 }
 
-fn symbols(model: &Model, inputs: &[(String, Expr)]) -> HashMap<String, Source> {
-    let mut s: HashMap<String, Source> = HashMap::new();
-    for (p, v) in &model.parameters {
-        s.insert(p.clone(), Source::Const(*v));
-    }
-    let f = model.coordinates.len();
-    for (i, q) in model.coordinates.iter().enumerate() {
-        s.insert(q.clone(), Source::Slot(i));
-        s.insert(Model::velocity(q), Source::Slot(f + i));
-    }
-    s.insert(model.time.clone(), Source::Slot(2 * f));
-    for u in &model.inputs {
-        let e = inputs.iter().find(|(n, _)| n == u).map_or(Expr::int(0), |(_, e)| e.clone());
-        s.insert(u.clone(), Source::Expr(e));
-    }
-    s
+fn flat(m: &[Vec<symbolica::atom::Atom>]) -> Vec<symbolica::atom::Atom> {
+    m.iter().flatten().cloned().collect()
 }
 
 impl Simulator {
-    /// Compiles M, h, Q, 2D, T, V of a derivation, with the inputs given.
+    /// Compiles M, h, Q, 2D, T, V of a derivation (its intermediates included), with the
+    /// inputs given; of a constrained model the reduced equations M_r q̈_i + h_r = Q_r,
+    /// q̇ = T q̇_i + τ, Φ, Ψ and the constraint forces.
     pub fn new(d: &Derivation, inputs: &[(String, Expr)]) -> Result<Simulator, CompileError> {
         let model = &d.model;
         let f = model.coordinates.len();
-        let syms = symbols(model, inputs);
-        let mut exprs: Vec<Expr> = Vec::new();
-        for row in &d.eom.mass_matrix {
-            exprs.extend(row.iter().map(cas::to_expr));
-        }
-        exprs.extend(d.eom.h.iter().map(cas::to_expr));
-        exprs.extend(d.eom.q.iter().map(cas::to_expr));
+        let compile = |exprs: &[symbolica::atom::Atom]| Evaluator::with_inputs(d, exprs, Some(inputs));
         // 2D as q̇·∂D/∂q̇ (equal to 2D for a quadratic Rayleigh function).
         let qd: Vec<String> = model.coordinates.iter().map(|q| Model::velocity(q)).collect();
         let two_d = cas::sum(qd.iter().map(|v| cas::var(v) * cas::d(&d.energies.dissipation, v)).collect());
-        exprs.push(cas::to_expr(&two_d));
-        let rhs = Program::compile(&exprs, &syms)?;
-        let energy =
-            Program::compile(&[cas::to_expr(&d.energies.kinetic), cas::to_expr(&d.energies.potential)], &syms)?;
+        let mut exprs = Vec::new();
+        let constrained = match &d.constraints {
+            None => {
+                exprs.extend(flat(&d.eom.mass_matrix));
+                exprs.extend(d.eom.h.iter().cloned());
+                None
+            }
+            Some(r) => {
+                exprs.extend(flat(&r.mass_matrix));
+                exprs.extend(r.h.iter().cloned());
+                exprs.extend(r.q.iter().cloned());
+                let mut velocity = flat(&r.t);
+                velocity.extend(r.tau.iter().cloned());
+                Some(Constrained {
+                    ind: r.independent_index.clone(),
+                    hdep: r.holonomic_dependent.clone(),
+                    dependent: r.dependent_index.iter().map(|&i| qd[i].clone()).collect(),
+                    velocity: compile(&velocity)?,
+                    phi: compile(&r.holonomic)?,
+                    psi: compile(&r.nonholonomic)?,
+                    forces: compile(&r.forces)?,
+                })
+            }
+        };
+        exprs.extend(d.eom.q.iter().cloned());
+        exprs.push(two_d);
+        let rhs = compile(&exprs)?;
+        let energy = compile(&[d.energies.kinetic.clone(), d.energies.potential.clone()])?;
         let t = &model.time;
-        let rheonomic =
-            [&d.energies.kinetic, &d.energies.potential, &d.energies.dissipation].iter().any(|e| cas::contains(e, t));
-        let n_out = exprs.len();
+        let moving = d.constraints.as_ref().is_some_and(|r| r.tau.iter().any(|x| !x.is_zero()));
+        let rheonomic = moving
+            || [&d.energies.kinetic, &d.energies.potential, &d.energies.dissipation]
+                .iter()
+                .any(|e| cas::contains(e, t));
+        let layout = rhs.layout.clone();
+        let slots = layout.defaults(model);
         Ok(Simulator {
             f,
+            out: RefCell::new(vec![0.0; exprs.len()]),
+            layout,
             rhs,
             energy,
-            slots: RefCell::new(vec![0.0; 2 * f + 1]),
-            out: RefCell::new(vec![0.0; n_out]),
+            constrained,
+            slots: RefCell::new(slots),
             rheonomic,
+            singular: RefCell::new(None),
         })
     }
 
     /// The instruction counts of the two programs (rhs, energies).
     pub fn sizes(&self) -> (usize, usize) {
-        (self.rhs.len(), self.energy.len())
+        (self.rhs.program().len(), self.energy.program().len())
     }
 
-    /// ż for z = [q, q̇, W_Q, W_D]: [q̇, M⁻¹(Q − h), Q·q̇, 2D]. NaN when M is singular.
+    /// The number of velocities in the state: f, or f_i of a constrained model.
+    fn velocities(&self) -> usize {
+        self.constrained.as_ref().map_or(self.f, |c| c.ind.len())
+    }
+
+    /// Writes q (and t) into the slots.
+    fn set_positions(&self, slots: &mut [f64], t: f64, q: &[f64]) {
+        for (i, x) in q.iter().enumerate() {
+            slots[self.layout.q(i)] = *x;
+        }
+        slots[self.layout.t()] = t;
+    }
+
+    /// The full q̇ of the state z = [q, q̇ or q̇_i, …] into the slots; `false` where the
+    /// velocity transform is not finite (A_d singular).
+    fn set_velocities(&self, slots: &mut [f64], z: &[f64]) -> bool {
+        let f = self.f;
+        let Some(c) = &self.constrained else {
+            for i in 0..f {
+                slots[self.layout.qd(i)] = z[f + i];
+            }
+            return true;
+        };
+        let fi = c.ind.len();
+        let v = c.velocity.values(slots);
+        for r in 0..f {
+            let x = v[f * fi + r] + (0..fi).map(|k| v[r * fi + k] * z[f + k]).sum::<f64>();
+            slots[self.layout.qd(r)] = x;
+        }
+        v.iter().all(|x| x.is_finite())
+    }
+
+    /// ż for z = [q, q̇, W_Q, W_D]: [q̇, M⁻¹(Q − h), Q·q̇, 2D]; of a constrained model
+    /// z = [q, q̇_i, W_Q, W_D] and ż = [T q̇_i + τ, M_r⁻¹(Q_r − h_r), Q·q̇, 2D]. NaN when M
+    /// is singular.
     pub fn derivative(&self, t: f64, z: &[f64], dz: &mut [f64]) {
         let f = self.f;
+        let fv = self.velocities();
         let mut slots = self.slots.borrow_mut();
-        slots[..2 * f].copy_from_slice(&z[..2 * f]);
-        slots[2 * f] = t;
+        self.set_positions(&mut slots, t, &z[..f]);
+        if !self.set_velocities(&mut slots, z) {
+            let mut s = self.singular.borrow_mut();
+            if s.is_none() {
+                *s = Some((t, z[..f].to_vec()));
+            }
+            dz.fill(f64::NAN);
+            return;
+        }
         let mut out = self.out.borrow_mut();
         self.rhs.eval(&slots, &mut out);
-        let m = DMatrix::from_row_slice(f, f, &out[..f * f]);
-        let h = &out[f * f..f * f + f];
-        let q = &out[f * f + f..f * f + 2 * f];
-        let rhs = DVector::from_fn(f, |i, _| q[i] - h[i]);
+        let m = DMatrix::from_row_slice(fv, fv, &out[..fv * fv]);
+        let h = &out[fv * fv..fv * fv + fv];
+        let (qr, q) = match self.constrained {
+            None => (&out[fv * fv + fv..fv * fv + 2 * fv], &out[fv * fv + fv..fv * fv + 2 * fv]),
+            Some(_) => (&out[fv * fv + fv..fv * fv + 2 * fv], &out[fv * fv + 2 * fv..fv * fv + 2 * fv + f]),
+        };
+        let rhs = DVector::from_fn(fv, |i, _| qr[i] - h[i]);
         let qdd = match m.clone().cholesky() {
             Some(c) => c.solve(&rhs),
-            None => m.lu().solve(&rhs).unwrap_or_else(|| DVector::from_element(f, f64::NAN)),
+            None => m.lu().solve(&rhs).unwrap_or_else(|| DVector::from_element(fv, f64::NAN)),
         };
-        dz[..f].copy_from_slice(&z[f..2 * f]);
-        dz[f..2 * f].copy_from_slice(qdd.as_slice());
-        dz[2 * f] = (0..f).map(|i| q[i] * z[f + i]).sum();
-        dz[2 * f + 1] = out[f * f + 2 * f];
+        let qd: Vec<f64> = (0..f).map(|i| slots[self.layout.qd(i)]).collect();
+        dz[..f].copy_from_slice(&qd);
+        dz[f..f + fv].copy_from_slice(qdd.as_slice());
+        dz[f + fv] = (0..f).map(|i| q[i] * qd[i]).sum();
+        dz[f + fv + 1] = out[out.len() - 1];
     }
 
     /// (T, V) at a state.
     pub fn energies(&self, t: f64, z: &[f64]) -> (f64, f64) {
         let f = self.f;
         let mut slots = self.slots.borrow_mut();
-        slots[..2 * f].copy_from_slice(&z[..2 * f]);
-        slots[2 * f] = t;
+        self.set_positions(&mut slots, t, &z[..f]);
+        self.set_velocities(&mut slots, z);
         let mut out = [0.0; 2];
         self.energy.eval(&slots, &mut out);
         (out[0], out[1])
+    }
+
+    /// Of a constrained model at z: the full [q, q̇], λ and μ, |Φ| and |Ψ| (max norms).
+    fn outputs(&self, t: f64, z: &[f64]) -> (Vec<f64>, Vec<f64>, f64, f64) {
+        let f = self.f;
+        let mut dz = vec![0.0; z.len()];
+        self.derivative(t, z, &mut dz);
+        let c = self.constrained.as_ref().expect("a constrained model");
+        let mut slots = self.slots.borrow_mut();
+        self.set_positions(&mut slots, t, &z[..f]);
+        self.set_velocities(&mut slots, z);
+        for (k, &i) in c.ind.iter().enumerate() {
+            slots[self.layout.qdd(i)] = dz[f + k];
+        }
+        let state: Vec<f64> = (0..f).map(|i| z[i]).chain((0..f).map(|i| slots[self.layout.qd(i)])).collect();
+        let amax = |v: Vec<f64>| v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        (state, c.forces.values(&slots), amax(c.phi.values(&slots)), amax(c.psi.values(&slots)))
+    }
+
+    /// Newton's method on Φ(q, t) = 0 in the holonomic dependent coordinates of z;
+    /// returns max |Φ| before.
+    fn project(&self, t: f64, z: &mut [f64]) -> Result<f64, Error> {
+        let c = self.constrained.as_ref().expect("a constrained model");
+        let n = c.hdep.len();
+        if n == 0 {
+            return Ok(0.0);
+        }
+        let wrt: Vec<usize> = c.hdep.iter().map(|&i| self.layout.q(i)).collect();
+        let mut before = None;
+        for _ in 0..30 {
+            let (phi, jac) = {
+                let mut slots = self.slots.borrow_mut();
+                self.set_positions(&mut slots, t, &z[..self.f]);
+                c.phi.jacobian(&slots, &wrt)
+            };
+            let r = phi.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+            let first = *before.get_or_insert(r);
+            let scale = 1.0 + c.hdep.iter().map(|&i| z[i].abs()).fold(0.0, f64::max);
+            if r <= 1e-14 * scale {
+                return Ok(first);
+            }
+            let step = DMatrix::from_row_slice(n, n, &jac).lu().solve(&-DVector::from_column_slice(&phi));
+            match step.filter(|d| d.iter().all(|x| x.is_finite())) {
+                Some(d) => {
+                    for (k, &i) in c.hdep.iter().enumerate() {
+                        z[i] += d[k];
+                    }
+                    if d.amax() <= 1e-15 * scale {
+                        return Ok(first);
+                    }
+                }
+                None => return Err(self.singular_error(t, &z[..self.f])),
+            }
+        }
+        let phi = {
+            let mut slots = self.slots.borrow_mut();
+            self.set_positions(&mut slots, t, &z[..self.f]);
+            c.phi.values(&slots)
+        };
+        let r = phi.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        if r <= 1e-9 {
+            Ok(before.unwrap_or(r))
+        } else {
+            Err(Error::Projection { t, residual: r })
+        }
+    }
+
+    fn show(&self, q: &[f64]) -> String {
+        self.layout.names[self.layout.q(0)..self.layout.q(0) + self.f]
+            .iter()
+            .zip(q)
+            .map(|(n, x)| format!("{n} = {x:.6}"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    }
+
+    fn singular_error(&self, t: f64, q: &[f64]) -> Error {
+        let c = self.constrained.as_ref().expect("a constrained model");
+        Error::Singular { t, state: self.show(q), dependent: list(&c.dependent) }
     }
 }
 
@@ -452,38 +493,29 @@ impl ode_solvers::System<f64, ode_solvers::DVector<f64>> for Ode<'_> {
 }
 
 /// Integrates from t = 0 to `t_end`; `progress` hears the time reached after each step.
+///
+/// A constrained model is integrated in [q, q̇_i] from one output time to the next;
+/// at each output time the holonomic dependent coordinates are projected onto Φ = 0
+/// by Newton's method. `o.initial` must then lie on the constraints
+/// ([`consistent_initial`]).
 pub fn run(d: &Derivation, o: &Options, progress: &mut dyn FnMut(f64)) -> Result<Trajectory, Error> {
     let sim = Simulator::new(d, &o.inputs)?;
     let f = sim.f;
-    let mut y0 = o.initial.clone();
+    let fv = sim.velocities();
+    let mut y0: Vec<f64> = o.initial[..f].to_vec();
+    match &sim.constrained {
+        None => y0.extend_from_slice(&o.initial[f..2 * f]),
+        Some(c) => y0.extend(c.ind.iter().map(|&i| o.initial[f + i])),
+    }
     y0.extend([0.0, 0.0]);
-    let mut dz = vec![0.0; 2 * f + 2];
+    let mut dz = vec![0.0; fv + f + 2];
     sim.derivative(0.0, &y0, &mut dz);
+    if let Some((t, q)) = sim.singular.borrow_mut().take() {
+        return Err(sim.singular_error(t, &q));
+    }
     if dz.iter().any(|x| !x.is_finite()) {
         return Err(Error::InitialState);
     }
-    let ode = Ode { sim: &sim, progress: RefCell::new(progress) };
-    // Integrate half an output step further, so that floating-point drift of the dense
-    // output times never drops the last one.
-    let mut solver = ode_solvers::Dopri5::from_param(
-        ode,
-        0.0,
-        o.t_end + 0.5 * o.dt_out,
-        o.dt_out,
-        ode_solvers::DVector::from_vec(y0),
-        o.rtol,
-        o.atol,
-        0.9,
-        0.04,
-        0.2,
-        10.0,
-        o.t_end,
-        0.0,
-        u32::MAX,
-        u32::MAX,
-        ode_solvers::dop_shared::OutputType::Dense,
-    );
-    let stats = solver.integrate().map_err(|e| Error::Integration(e.to_string()))?;
     let mut traj = Trajectory {
         coordinates: d.model.coordinates.clone(),
         t: Vec::new(),
@@ -493,27 +525,239 @@ pub fn run(d: &Derivation, o: &Options, progress: &mut dyn FnMut(f64)) -> Result
         work: Vec::new(),
         dissipated: Vec::new(),
         rheonomic: sim.rheonomic,
-        steps: (stats.accepted_steps, stats.rejected_steps, stats.num_eval),
+        steps: (0, 0, 0),
+        force_names: Vec::new(),
+        forces: Vec::new(),
+        constraints: None,
     };
-    let (_, ys) = solver.results().get();
-    for (k, y) in ys.iter().enumerate() {
-        let t = k as f64 * o.dt_out;
-        if t > o.t_end * (1.0 + 1e-12) + 1e-300 {
-            break;
-        }
-        let z = y.as_slice();
+    let push = |traj: &mut Trajectory, t: f64, z: &[f64]| -> Result<(), Error> {
         if z.iter().any(|x| !x.is_finite()) {
             return Err(Error::NotFinite(t));
         }
         let (kin, pot) = sim.energies(t, z);
         traj.t.push(t);
-        traj.states.push(z[..2 * f].to_vec());
         traj.kinetic.push(kin);
         traj.potential.push(pot);
-        traj.work.push(z[2 * f]);
-        traj.dissipated.push(z[2 * f + 1]);
+        traj.work.push(z[f + fv]);
+        traj.dissipated.push(z[f + fv + 1]);
+        if sim.constrained.is_some() {
+            let (state, forces, phi, psi) = sim.outputs(t, z);
+            let c = traj.constraints.get_or_insert_with(ConstraintReport::default);
+            c.holonomic = c.holonomic.max(phi);
+            c.nonholonomic = c.nonholonomic.max(psi);
+            traj.states.push(state);
+            traj.forces.push(forces);
+        } else {
+            traj.states.push(z[..2 * f].to_vec());
+        }
+        Ok(())
+    };
+    let Some(r) = &d.constraints else {
+        let ode = Ode { sim: &sim, progress: RefCell::new(progress) };
+        // Integrate half an output step further, so that floating-point drift of the
+        // dense output times never drops the last one.
+        let mut solver = ode_solvers::Dopri5::from_param(
+            ode,
+            0.0,
+            o.t_end + 0.5 * o.dt_out,
+            o.dt_out,
+            ode_solvers::DVector::from_vec(y0),
+            o.rtol,
+            o.atol,
+            0.9,
+            0.04,
+            0.2,
+            10.0,
+            o.t_end,
+            0.0,
+            u32::MAX,
+            u32::MAX,
+            ode_solvers::dop_shared::OutputType::Dense,
+        );
+        let stats = solver.integrate().map_err(|e| Error::Integration(e.to_string()))?;
+        traj.steps = (stats.accepted_steps, stats.rejected_steps, stats.num_eval);
+        let (_, ys) = solver.results().get();
+        for (k, y) in ys.iter().enumerate() {
+            let t = k as f64 * o.dt_out;
+            if t > o.t_end * (1.0 + 1e-12) + 1e-300 {
+                break;
+            }
+            push(&mut traj, t, y.as_slice())?;
+        }
+        return Ok(traj);
+    };
+    let nh = r.holonomic.len();
+    traj.force_names =
+        (1..=nh).map(|i| format!("lambda_{i}")).chain((1..=r.nonholonomic.len()).map(|i| format!("mu_{i}"))).collect();
+    push(&mut traj, 0.0, &y0)?;
+    let mut report = ConstraintReport::default();
+    let mut y = y0;
+    let intervals = (o.t_end / o.dt_out * (1.0 + 1e-12)).floor() as usize;
+    let progress = progress;
+    for k in 1..=intervals {
+        let (t0, t1) = ((k - 1) as f64 * o.dt_out, k as f64 * o.dt_out);
+        let ode = Ode { sim: &sim, progress: RefCell::new(&mut *progress) };
+        let mut solver = ode_solvers::Dopri5::from_param(
+            ode,
+            t0,
+            t1,
+            o.dt_out,
+            ode_solvers::DVector::from_vec(y.clone()),
+            o.rtol,
+            o.atol,
+            0.9,
+            0.04,
+            0.2,
+            10.0,
+            o.dt_out,
+            0.0,
+            u32::MAX,
+            u32::MAX,
+            ode_solvers::dop_shared::OutputType::Sparse,
+        );
+        let result = solver.integrate();
+        if let Some((t, q)) = sim.singular.borrow_mut().take() {
+            return Err(sim.singular_error(t, &q));
+        }
+        let stats = result.map_err(|e| Error::Integration(e.to_string()))?;
+        traj.steps.0 += stats.accepted_steps;
+        traj.steps.1 += stats.rejected_steps;
+        traj.steps.2 += stats.num_eval;
+        y = solver.results().get().1.last().expect("the end of the interval").as_slice().to_vec();
+        if y.iter().any(|x| !x.is_finite()) {
+            return Err(Error::NotFinite(t1));
+        }
+        let drift = sim.project(t1, &mut y)?;
+        report.drift = report.drift.max(drift);
+        report.projections += 1;
+        push(&mut traj, t1, &y)?;
     }
+    let c = traj.constraints.get_or_insert_with(ConstraintReport::default);
+    c.drift = report.drift;
+    c.projections = report.projections;
     Ok(traj)
+}
+
+/// The initial state of a constrained model from `--initial` ([`parse_initial_given`]):
+/// the holonomic dependent coordinates solved from Φ(q, 0) = 0 by Newton's method, a
+/// given value as the start (else the linearization reference at t = 0, else 0; the
+/// start picks the branch of a linkage), the dependent velocities from q̇ = T q̇_i + τ.
+/// Returns the state and a note for each coordinate the solution moved. A given
+/// dependent velocity that the constraints do not allow is an error naming the
+/// constraint, and so is a start from which no position on Φ = 0 is reached.
+pub fn consistent_initial(d: &Derivation, z: &[f64], given: &[bool]) -> Result<(Vec<f64>, Vec<String>), Error> {
+    let Some(r) = &d.constraints else { return Ok((z.to_vec(), Vec::new())) };
+    let model = &d.model;
+    let f = model.dof();
+    let sim = Simulator::new(d, &[])?;
+    let c = sim.constrained.as_ref().expect("a constrained model");
+    let mut z = z.to_vec();
+    let reference = model.linearize.as_ref().map(|l| {
+        let env = crate::eval::Env::defaults(model);
+        l.point.iter().map(|e| env.num(&cas::to_atom(e))).collect::<Vec<f64>>()
+    });
+    for &i in &c.hdep {
+        if !given[i] {
+            z[i] = reference.as_ref().map_or(0.0, |p| if p[i].is_finite() { p[i] } else { 0.0 });
+        }
+    }
+    let before = z.clone();
+    let paths: Vec<String> = (0..r.holonomic.len())
+        .map(|i| format!("constraints.holonomic[{i}]"))
+        .chain((0..r.nonholonomic.len()).map(|i| format!("constraints.nonholonomic[{i}]")))
+        .collect();
+    let phi_at = |z: &[f64]| {
+        let mut slots = sim.slots.borrow_mut();
+        sim.set_positions(&mut slots, 0.0, &z[..f]);
+        c.phi.values(&slots)
+    };
+    let violated = |values: Vec<f64>, offset: usize| -> Vec<String> {
+        values
+            .iter()
+            .enumerate()
+            .filter(|(_, v)| !(v.abs() <= 1e-9))
+            .map(|(k, v)| format!("`{}` = {v:.6e}", paths[offset + k]))
+            .collect()
+    };
+    let at_given = phi_at(&before);
+    let mut w = z.clone();
+    w.truncate(f);
+    w.extend(c.ind.iter().map(|&i| z[f + i]));
+    w.extend([0.0, 0.0]);
+    sim.project(0.0, &mut w).map_err(|_| {
+        argument(
+            "--initial".into(),
+            format!(
+                "no position on the constraints near the given values: {}",
+                violated(at_given.clone(), 0).join(", ")
+            ),
+            Some("give the dependent coordinates (as a start) nearer to a position on the constraints".into()),
+        )
+    })?;
+    let names = &model.coordinates;
+    let mut notes = Vec::new();
+    for &i in &c.hdep {
+        if (w[i] - before[i]).abs() > 1e-9 * (1.0 + before[i].abs()) {
+            let start = if given[i] { "given" } else { "start" };
+            notes.push(format!("{} = {:.9} (solved from the constraints; {start} {})", names[i], w[i], before[i]));
+        }
+    }
+    z[..f].copy_from_slice(&w[..f]);
+    // The dependent velocities.
+    let full = {
+        let mut slots = sim.slots.borrow_mut();
+        sim.set_positions(&mut slots, 0.0, &w[..f]);
+        if !sim.set_velocities(&mut slots, &w) {
+            return Err(sim.singular_error(0.0, &w[..f]));
+        }
+        (0..f).map(|i| slots[sim.layout.qd(i)]).collect::<Vec<f64>>()
+    };
+    // Given dependent velocities must satisfy the velocity constraints with the rest:
+    // Φ_q q̇ + Φ_t = 0 and Ψ = 0, each row checked and named.
+    let mut qd: Vec<f64> = full.clone();
+    for i in 0..f {
+        if given[f + i] {
+            qd[i] = z[f + i];
+        }
+    }
+    if (0..f).any(|i| given[f + i] && !c.ind.contains(&i) && (qd[i] - full[i]).abs() > 1e-9 * (1.0 + full[i].abs())) {
+        let mut slots = sim.slots.borrow_mut();
+        sim.set_positions(&mut slots, 0.0, &w[..f]);
+        for (i, v) in qd.iter().enumerate() {
+            slots[sim.layout.qd(i)] = *v;
+        }
+        let mut wrt: Vec<usize> = (0..f).map(|i| sim.layout.q(i)).collect();
+        wrt.push(sim.layout.t());
+        let (_, jac) = c.phi.jacobian(&slots, &wrt);
+        let mut rates: Vec<f64> = (0..r.holonomic.len())
+            .map(|k| (0..f).map(|i| jac[k * (f + 1) + i] * qd[i]).sum::<f64>() + jac[k * (f + 1) + f])
+            .collect();
+        rates.extend(c.psi.values(&slots));
+        let i = (0..f)
+            .find(|&i| given[f + i] && !c.ind.contains(&i) && (qd[i] - full[i]).abs() > 1e-9 * (1.0 + full[i].abs()));
+        let name = Model::velocity(&names[i.expect("a violating velocity")]);
+        let rows: Vec<String> = rates
+            .iter()
+            .enumerate()
+            .filter(|(_, v)| !(v.abs() <= 1e-9))
+            .map(|(k, v)| {
+                let what = if k < r.holonomic.len() { "the rate of " } else { "" };
+                format!("{what}`{}` = {v:.6e}", paths[k])
+            })
+            .collect();
+        return Err(argument(
+            format!("--initial.{name}"),
+            format!(
+                "`{name}` = {} violates {}; with the other values the constraints give {name} = {:.9}",
+                z[f + i.unwrap()],
+                rows.join(", "),
+                full[i.unwrap()]
+            ),
+            Some(format!("leave `{name}` out to have it computed from q̇ = T q̇_i + τ")),
+        ));
+    }
+    z[f..2 * f].copy_from_slice(&full);
+    Ok((z, notes))
 }
 
 fn list(names: &[String]) -> String {
@@ -523,9 +767,15 @@ fn list(names: &[String]) -> String {
 /// Parses `--initial`: a JSON object of coordinates and velocities (`phi_dot`) with
 /// numbers; the others start at 0. Returns [q, q̇].
 pub fn parse_initial(model: &Model, text: Option<&str>) -> Result<Vec<f64>, Error> {
+    parse_initial_given(model, text).map(|(z, _)| z)
+}
+
+/// [`parse_initial`], with which entries of [q, q̇] were given.
+pub fn parse_initial_given(model: &Model, text: Option<&str>) -> Result<(Vec<f64>, Vec<bool>), Error> {
     let f = model.coordinates.len();
     let mut z = vec![0.0; 2 * f];
-    let Some(text) = text else { return Ok(z) };
+    let mut given = vec![false; 2 * f];
+    let Some(text) = text else { return Ok((z, given)) };
     let q0 = &model.coordinates[0];
     let v: Value = serde_json::from_str(text).map_err(|e| {
         let hint = format!("write a JSON object, e.g. '{{\"{q0}\": 0.1}}'");
@@ -553,7 +803,10 @@ pub fn parse_initial(model: &Model, text: Option<&str>) -> Result<Vec<f64>, Erro
             _ => None,
         };
         match x.filter(|x| x.is_finite()) {
-            Some(x) => z[i] = x,
+            Some(x) => {
+                z[i] = x;
+                given[i] = true;
+            }
             None => {
                 return Err(argument(
                     format!("--initial.{k}"),
@@ -563,7 +816,7 @@ pub fn parse_initial(model: &Model, text: Option<&str>) -> Result<Vec<f64>, Erro
             }
         }
     }
-    Ok(z)
+    Ok((z, given))
 }
 
 /// Parses `--inputs`: a JSON object of input names and expressions (strings, or

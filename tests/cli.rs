@@ -353,6 +353,56 @@ fn simulate_writes_csv_plot_and_energy_report() {
     assert_eq!(o.status.code(), Some(2));
 }
 
+/// The issue 23 paths as a new user takes them: the rolling wheel simulated rolls
+/// (x moves, x_dot = −R β̇ cos γ, μ columns, max |Ψ| reported); the UR5 imported
+/// from URDF simulates and rests from a guess.
+#[test]
+fn simulate_and_equilibrium_of_constrained_models_and_robots() {
+    let dir = temp_dir("compose");
+    let csv = dir.join("rw.csv");
+    let rw = format!("{}/examples/constrained/rolling_wheel.json", env!("CARGO_MANIFEST_DIR"));
+    let o = eomgen(&[
+        "simulate",
+        &rw,
+        "-o",
+        csv.to_str().unwrap(),
+        "--t-end",
+        "1",
+        "--dt-out",
+        "0.1",
+        "--initial",
+        r#"{"beta_dot": 2.0}"#,
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("constraints: max |Φ| = 0.000e0"), "{}", stderr(&o));
+    let text = std::fs::read_to_string(&csv).unwrap();
+    assert_eq!(text.lines().next(), Some("t,x,y,beta,gamma,x_dot,y_dot,beta_dot,gamma_dot,mu_1,mu_2,T,V,E"));
+    let last: Vec<f64> = text.lines().last().unwrap().split(',').map(|x| x.parse().unwrap()).collect();
+    assert!((last[1] + 0.3 * 2.0).abs() < 1e-9, "x(1 s) = {}", last[1]);
+    assert!((last[5] + 0.3 * 2.0).abs() < 1e-12, "x_dot = {}", last[5]);
+
+    let ur5 = dir.join("ur5.json");
+    let urdf = format!("{}/tests/data/ur5_robot.urdf", env!("CARGO_MANIFEST_DIR"));
+    let o = eomgen(&["import", "urdf", &urdf, "-o", ur5.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = eomgen(&["simulate", ur5.to_str().unwrap(), "-o", dir.join("ur5.csv").to_str().unwrap(), "--t-end", "0.5"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let e = dir.join("e.json");
+    let o = eomgen(&[
+        "derive",
+        ur5.to_str().unwrap(),
+        "-o",
+        e.to_str().unwrap(),
+        "--equilibrium",
+        r#"{"shoulder_lift_joint": -1.5}"#,
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let doc: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&e).unwrap()).unwrap();
+    let r = doc["equilibrium"]["residual"].as_f64().unwrap();
+    assert!(r < 1e-8, "residual {r}");
+    assert!(doc["equilibrium"]["free_directions"].as_u64().unwrap() >= 1);
+}
+
 /// `eomgen import urdf` then `eomgen derive --emit rust` on the UR5 (the README robot
 /// tutorial's first two steps, issue 17); `--angles-as-written` keeps 1.57079632679; a
 /// malformed file fails with exit 1 and the XML line and column.

@@ -27,7 +27,7 @@ fn derive(m: Model) -> Derivation {
 }
 
 fn find(d: &Derivation, guess: &[f64]) -> Result<equilibrium::Equilibrium, String> {
-    equilibrium::find(&d.model, &d.kinematics, &d.eom, guess).map_err(|e| e.to_string())
+    equilibrium::find(d, guess).map_err(|e| e.to_string())
 }
 
 /// The library route: `Options::equilibrium` makes `derive` search and fill it, with
@@ -140,14 +140,25 @@ fn no_equilibrium_and_a_singular_stiffness_are_errors_with_the_state() {
         err.starts_with("Newton's method stalled at phi = 1.5708") || err.starts_with("no static equilibrium reached"),
         "{err}"
     );
-    // A coordinate nothing holds: every y is an equilibrium, none is isolated.
+    // A coordinate nothing holds: every y is an equilibrium, none is isolated. The
+    // least-norm Newton step moves across that line only: the nearest equilibrium, one
+    // free direction.
     let d = derive(model(
         r#"{"name": "free", "coordinates": ["x", "y"], "parameters": {"m": 1, "k": 4},
             "bodies": [{"name": "p", "mass": "m", "position": ["x", "y", "0"]}],
             "potential": ["1/2*k*x^2"]}"#,
     ));
-    let err = find(&d, &[0.3, 1.0]).unwrap_err();
-    assert!(err.contains("the stiffness ∂(h − Q)/∂q is singular at x = 0.300000, y = 1.000000"), "{err}");
+    let e = find(&d, &[0.3, 1.0]).unwrap();
+    assert_eq!(e.point, vec![0.0, 1.0]);
+    assert_eq!(e.free, 1);
+    // Nothing holds anything and something pushes: no equilibrium, no step.
+    let d = derive(model(
+        r#"{"name": "pushed", "coordinates": ["x"], "parameters": {"m": 1},
+            "bodies": [{"name": "p", "mass": "m", "position": ["x", "0", "0"]}],
+            "generalized_forces": ["1"]}"#,
+    ));
+    let err = find(&d, &[0.3]).unwrap_err();
+    assert!(err.contains("the stiffness ∂(h − Q)/∂q is singular at x = 0.300000"), "{err}");
     // τ = m g l at φ = π/2: a degenerate equilibrium (a zero pole) is still found.
     let d = derive(torqued(2.0 * 9.81 * 0.5));
     let e = find(&d, &[std::f64::consts::FRAC_PI_2]).unwrap();

@@ -580,11 +580,18 @@ fn a_constrained_pendulum_responds_as_its_explicit_form() {
     assert!((peak * 2.0 * PI - w0).abs() < 0.01 * w0, "peak {peak} Hz");
 }
 
+/// A nonholonomic model's first-order plant (tests/composition.rs checks its values
+/// against the second-order equations): the grid route and the dense route agree.
 #[test]
-fn a_nonholonomic_model_has_no_frequency_response() {
+fn a_nonholonomic_model_has_a_first_order_frequency_response() {
     let p = format!("{}/examples/constrained/rolling_wheel.json", env!("CARGO_MANIFEST_DIR"));
     let d =
         eomgen::derive(eomgen::model::load(std::path::Path::new(&p)).unwrap(), &eomgen::Options::default()).unwrap();
-    let Err(e) = frf::plant(&d, &Excitation::Force) else { panic!("a frequency response") };
-    assert!(e.to_string().starts_with("the frequency response of a model with nonholonomic constraints"), "{e}");
+    let plant = frf::plant(&d, &Excitation::Force).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(plant.inputs, ["M_beta", "M_gamma"]);
+    let freqs: Vec<f64> = (1..=30).map(|k| 0.1 * k as f64).collect();
+    let (a, b) = (frf::compute(&plant, &freqs), frf::compute_dense(&plant, &freqs));
+    for (x, y) in a.magnitude.iter().flatten().flatten().zip(b.magnitude.iter().flatten().flatten()) {
+        assert!((x - y).abs() <= 1e-10 * (1.0 + y.abs()), "{x} vs {y}");
+    }
 }

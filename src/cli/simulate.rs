@@ -14,7 +14,8 @@ use super::output::{self, Written};
 pub struct Args {
     /// The model file (JSON, format eomgen/1).
     model: PathBuf,
-    /// The CSV file to write: `t,<coordinates>,<velocities>,T,V,E`.
+    /// The CSV file to write: `t,<coordinates>,<velocities>,T,V,E` (a constrained model
+    /// adds its constraint forces `lambda_1`, …, `mu_1`, … before T).
     #[arg(short = 'o', long = "output")]
     output: PathBuf,
     /// End time in s.
@@ -23,7 +24,7 @@ pub struct Args {
     /// Output interval in s.
     #[arg(long, default_value_t = 0.01)]
     dt_out: f64,
-    /// Initial values of coordinates and velocities as a JSON object, e.g. '{"phi1": 0.1, "phi1_dot": 0}'; the rest start at 0.
+    /// Initial values of coordinates and velocities as a JSON object, e.g. '{"phi1": 0.1, "phi1_dot": 0}'; the rest start at 0. Of a constrained model the independent ones suffice: the dependent coordinates are solved from the constraints (a given value is the start), the dependent velocities follow.
     #[arg(long, value_name = "JSON")]
     initial: Option<String>,
     /// Inputs as functions of t (and parameters, coordinates, velocities), a JSON object, e.g. '{"tau": "sin(3*t)"}'; the rest are 0.
@@ -60,7 +61,7 @@ pub fn run(args: &Args) -> ExitCode {
         Ok(m) => m,
         Err(e) => return super::fail(&e),
     };
-    let initial = match simulate::parse_initial(&m, args.initial.as_deref()) {
+    let (initial, given) = match simulate::parse_initial_given(&m, args.initial.as_deref()) {
         Ok(z) => z,
         Err(e) => return super::fail(&e),
     };
@@ -73,6 +74,17 @@ pub fn run(args: &Args) -> ExitCode {
     let progress = &mut |stage: &str| eprintln!("[{:>6.2} s] {name}: {stage}", start.elapsed().as_secs_f64());
     let d = match eomgen::derive_with_progress(m, &Options::default(), progress) {
         Ok(d) => d,
+        Err(e) => return super::fail(&e),
+    };
+    // A constrained model starts on its constraints: dependent coordinates solved, the
+    // dependent velocities from the independent ones.
+    let initial = match simulate::consistent_initial(&d, &initial, &given) {
+        Ok((z, notes)) => {
+            for n in notes {
+                eprintln!("initial: {n}");
+            }
+            z
+        }
         Err(e) => return super::fail(&e),
     };
     progress("simulation");
@@ -90,11 +102,17 @@ pub fn run(args: &Args) -> ExitCode {
             );
         }
     };
+    let integration = Instant::now();
     let traj = match simulate::run(&d, &o, &mut tick) {
         Ok(t) => t,
         Err(e) => return super::fail(&e),
     };
+    let seconds = integration.elapsed().as_secs_f64();
     eprint!("{}", traj.report());
+    eprintln!(
+        "integration: {seconds:.3} s, {:.3} µs per rhs evaluation (compiled evaluator, outputs included)",
+        1e6 * seconds / f64::from(traj.steps.2.max(1))
+    );
     match output::write(&args.output, &traj.csv(), &args.model) {
         Ok(Written::Changed) => eprintln!("wrote `{}`", args.output.display()),
         Ok(Written::Unchanged) => eprintln!("`{}` is up to date", args.output.display()),

@@ -93,14 +93,18 @@ pub fn equilibrium(m: &Model, e: &Equilibrium) -> Value {
     let named = |xs: &[f64]| -> Map<String, Value> {
         m.coordinates.iter().cloned().zip(xs.iter().map(|x| number(*x))).collect()
     };
-    json!({
+    let mut v = json!({
         "guess": named(&e.guess),
         "point": named(&e.point),
         "residual": number(e.residual),
         "steps": e.steps,
         "poles": e.poles.iter().map(|p| json!([number(p.re), number(p.im)])).collect::<Vec<_>>(),
         "stable": e.stable,
-    })
+    });
+    if e.free > 0 {
+        v["free_directions"] = json!(e.free);
+    }
+    v
 }
 
 /// The `frequency_response` section.

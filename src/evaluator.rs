@@ -1,0 +1,548 @@
+//! The one compiled evaluator of a derivation: `simulate`, `--equilibrium`, `--frf` and
+//! the constrained analyses evaluate M, h, Q, the reduced equations and the energies
+//! through it, named intermediates included.
+//!
+//! [`Program`] is a flat instruction list over registers: each expression tree is
+//! walked once at compile time, common subexpressions shared, dead instructions
+//! dropped; evaluation is one pass over the list. [`Program::jacobian`] evaluates it in
+//! forward mode with dual numbers, so exact partial derivatives by any slot (∂/∂q for
+//! the stiffness of an equilibrium, ∂/∂p for ground excitation, ∂/∂q_d for Newton on
+//! Φ = 0) come through the intermediates by the chain rule, with no symbolic
+//! derivative of a long expression.
+//!
+//! [`Evaluator`] binds a program to a [`Layout`] of a model's symbols: parameters,
+//! coordinates, velocities, accelerations, inputs and time, each a slot.
+//!
+//! Symbolica's own `ExpressionEvaluator` is not used here: the evaluator must also give
+//! forward-mode derivatives by chosen inputs, and it evaluates our own [`Expr`] trees,
+//! so that no Symbolica state is needed while a simulation runs.
+
+use std::cell::RefCell;
+use std::collections::HashMap;
+
+use symbolica::atom::Atom;
+
+use crate::cas;
+use crate::expr::{Expr, Func};
+use crate::model::Model;
+use crate::Derivation;
+
+/// One instruction; its result goes to the register of its own index.
+#[derive(Clone, Debug)]
+enum Ins {
+    Const(f64),
+    Load(usize),
+    Add(usize, usize),
+    Mul(usize, usize),
+    PowI(usize, i32),
+    PowF(usize, usize),
+    Sqrt(usize),
+    Sin(usize),
+    Cos(usize),
+    Tan(usize),
+    Exp(usize),
+    Log(usize),
+    /// Any other function of one argument.
+    Fun(Func, usize),
+    Atan2(usize, usize),
+}
+
+impl Ins {
+    /// The registers it reads.
+    fn args(&self) -> [Option<usize>; 2] {
+        match *self {
+            Ins::Const(_) | Ins::Load(_) => [None, None],
+            Ins::Add(a, b) | Ins::Mul(a, b) | Ins::PowF(a, b) | Ins::Atan2(a, b) => [Some(a), Some(b)],
+            Ins::PowI(a, _)
+            | Ins::Sqrt(a)
+            | Ins::Sin(a)
+            | Ins::Cos(a)
+            | Ins::Tan(a)
+            | Ins::Exp(a)
+            | Ins::Log(a)
+            | Ins::Fun(_, a) => [Some(a), None],
+        }
+    }
+
+    fn renamed(&self, r: &[usize]) -> Ins {
+        match *self {
+            Ins::Const(v) => Ins::Const(v),
+            Ins::Load(s) => Ins::Load(s),
+            Ins::Add(a, b) => Ins::Add(r[a], r[b]),
+            Ins::Mul(a, b) => Ins::Mul(r[a], r[b]),
+            Ins::PowI(a, n) => Ins::PowI(r[a], n),
+            Ins::PowF(a, b) => Ins::PowF(r[a], r[b]),
+            Ins::Sqrt(a) => Ins::Sqrt(r[a]),
+            Ins::Sin(a) => Ins::Sin(r[a]),
+            Ins::Cos(a) => Ins::Cos(r[a]),
+            Ins::Tan(a) => Ins::Tan(r[a]),
+            Ins::Exp(a) => Ins::Exp(r[a]),
+            Ins::Log(a) => Ins::Log(r[a]),
+            Ins::Fun(f, a) => Ins::Fun(f, r[a]),
+            Ins::Atan2(a, b) => Ins::Atan2(r[a], r[b]),
+        }
+    }
+}
+
+/// Compiled expressions: evaluate with [`Program::eval`] or [`Program::jacobian`].
+#[derive(Clone, Debug)]
+pub struct Program {
+    ins: Vec<Ins>,
+    outputs: Vec<usize>,
+    regs: RefCell<Vec<f64>>,
+    duals: RefCell<Vec<f64>>,
+}
+
+/// Where a symbol's value comes from.
+#[derive(Clone, Debug)]
+pub enum Source {
+    /// Index into the slots passed to [`Program::eval`].
+    Slot(usize),
+    /// A constant (a parameter's default).
+    Const(f64),
+    /// An expression compiled in place (an input given as a function of t).
+    Expr(Expr),
+}
+
+/// Why the evaluator of a set of expressions cannot be compiled.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum CompileError {
+    /// A symbol whose definition refers back to itself.
+    #[error("`{0}` is defined in terms of itself")]
+    Recursive(String),
+    /// A symbol without a value.
+    #[error("no value for `{0}`")]
+    Unbound(String),
+    /// `atan2` with one argument.
+    #[error("atan2 needs two arguments")]
+    Atan2Arguments,
+}
+
+struct Compiler<'a> {
+    ins: Vec<Ins>,
+    memo: HashMap<Expr, usize>,
+    symbols: &'a HashMap<String, Source>,
+    depth: usize,
+}
+
+impl Compiler<'_> {
+    fn push(&mut self, i: Ins) -> usize {
+        self.ins.push(i);
+        self.ins.len() - 1
+    }
+
+    fn compile(&mut self, e: &Expr) -> Result<usize, CompileError> {
+        if let Some(&r) = self.memo.get(e) {
+            return Ok(r);
+        }
+        let r = match e {
+            Expr::Num(n, d) => self.push(Ins::Const(*n as f64 / *d as f64)),
+            Expr::Pi => self.push(Ins::Const(std::f64::consts::PI)),
+            Expr::Sym(s) => match self.symbols.get(s) {
+                Some(Source::Slot(k)) => self.push(Ins::Load(*k)),
+                Some(Source::Const(v)) => self.push(Ins::Const(*v)),
+                Some(Source::Expr(x)) => {
+                    self.depth += 1;
+                    if self.depth > 64 {
+                        return Err(CompileError::Recursive(s.clone()));
+                    }
+                    let x = x.clone();
+                    let r = self.compile(&x)?;
+                    self.depth -= 1;
+                    r
+                }
+                None => return Err(CompileError::Unbound(s.clone())),
+            },
+            Expr::Add(xs) | Expr::Mul(xs) => {
+                let mut acc = self.compile(&xs[0])?;
+                for x in &xs[1..] {
+                    let r = self.compile(x)?;
+                    acc = self.push(if matches!(e, Expr::Add(_)) { Ins::Add(acc, r) } else { Ins::Mul(acc, r) });
+                }
+                acc
+            }
+            Expr::Pow(b, x) => {
+                let base = self.compile(b)?;
+                match **x {
+                    Expr::Num(n, 1) if n.abs() < 1 << 20 => self.push(Ins::PowI(base, n as i32)),
+                    Expr::Num(1, 2) => self.push(Ins::Sqrt(base)),
+                    Expr::Num(-1, 2) => {
+                        let s = self.push(Ins::Sqrt(base));
+                        self.push(Ins::PowI(s, -1))
+                    }
+                    _ => {
+                        let ex = self.compile(x)?;
+                        self.push(Ins::PowF(base, ex))
+                    }
+                }
+            }
+            Expr::Fun(f, xs) => {
+                let a = self.compile(&xs[0])?;
+                let op = match f {
+                    Func::Sin => Ins::Sin(a),
+                    Func::Cos => Ins::Cos(a),
+                    Func::Tan => Ins::Tan(a),
+                    Func::Exp => Ins::Exp(a),
+                    Func::Log => Ins::Log(a),
+                    Func::Atan2 => {
+                        let x = self.compile(xs.get(1).ok_or(CompileError::Atan2Arguments)?)?;
+                        Ins::Atan2(a, x)
+                    }
+                    f => Ins::Fun(*f, a),
+                };
+                self.push(op)
+            }
+        };
+        self.memo.insert(e.clone(), r);
+        Ok(r)
+    }
+}
+
+impl Program {
+    /// Compiles `exprs`; `symbols` says where each symbol's value comes from.
+    pub fn compile(exprs: &[Expr], symbols: &HashMap<String, Source>) -> Result<Program, CompileError> {
+        Program::compile_on(&[], exprs, symbols)
+    }
+
+    /// Compiles `exprs` written in the named `intermediates` (each defined in the
+    /// symbols and the names before it), which are compiled once each, in order.
+    pub fn compile_on(
+        intermediates: &[(String, Expr)],
+        exprs: &[Expr],
+        symbols: &HashMap<String, Source>,
+    ) -> Result<Program, CompileError> {
+        let mut c = Compiler { ins: Vec::new(), memo: HashMap::new(), symbols, depth: 0 };
+        for (name, def) in intermediates {
+            let r = c.compile(def)?;
+            c.memo.insert(Expr::Sym(name.clone()), r);
+        }
+        let outputs = exprs.iter().map(|e| c.compile(e)).collect::<Result<Vec<_>, _>>()?;
+        let (ins, outputs) = prune(c.ins, outputs);
+        let n = ins.len();
+        Ok(Program { ins, outputs, regs: RefCell::new(vec![0.0; n]), duals: RefCell::new(Vec::new()) })
+    }
+
+    /// The number of instructions.
+    pub fn len(&self) -> usize {
+        self.ins.len()
+    }
+
+    /// Whether there are no instructions.
+    pub fn is_empty(&self) -> bool {
+        self.ins.is_empty()
+    }
+
+    /// The number of outputs.
+    pub fn outputs(&self) -> usize {
+        self.outputs.len()
+    }
+
+    /// Evaluates every output at `slots` into `out`.
+    pub fn eval(&self, slots: &[f64], out: &mut [f64]) {
+        let mut regs = self.regs.borrow_mut();
+        let r = regs.as_mut_slice();
+        for k in 0..self.ins.len() {
+            r[k] = match self.ins[k] {
+                Ins::Const(v) => v,
+                Ins::Load(s) => slots[s],
+                Ins::Add(a, b) => r[a] + r[b],
+                Ins::Mul(a, b) => r[a] * r[b],
+                Ins::PowI(a, n) => r[a].powi(n),
+                Ins::PowF(a, b) => r[a].powf(r[b]),
+                Ins::Sqrt(a) => r[a].sqrt(),
+                Ins::Sin(a) => r[a].sin(),
+                Ins::Cos(a) => r[a].cos(),
+                Ins::Tan(a) => r[a].tan(),
+                Ins::Exp(a) => r[a].exp(),
+                Ins::Log(a) => r[a].ln(),
+                Ins::Fun(f, a) => f.eval(&[r[a]]),
+                Ins::Atan2(a, b) => r[a].atan2(r[b]),
+            };
+        }
+        for (o, &k) in out.iter_mut().zip(&self.outputs) {
+            *o = r[k];
+        }
+    }
+
+    /// Evaluates every output at `slots` into `out`, and its partial derivatives by the
+    /// slots `wrt` into `jac` (row-major, one row per output, one column per slot of
+    /// `wrt`), in forward mode.
+    pub fn jacobian(&self, slots: &[f64], wrt: &[usize], out: &mut [f64], jac: &mut [f64]) {
+        let w = wrt.len();
+        let mut regs = self.regs.borrow_mut();
+        let r = regs.as_mut_slice();
+        let mut duals = self.duals.borrow_mut();
+        duals.clear();
+        duals.resize(self.ins.len() * w, 0.0);
+        let d = duals.as_mut_slice();
+        for k in 0..self.ins.len() {
+            let (done, rest) = d.split_at_mut(k * w);
+            let dk = &mut rest[..w];
+            // dk = s·da (+ t·db).
+            let mut chain = |s: f64, a: usize, t: f64, b: Option<usize>| {
+                for j in 0..w {
+                    dk[j] = s * done[a * w + j] + b.map_or(0.0, |b| t * done[b * w + j]);
+                }
+            };
+            r[k] = match self.ins[k] {
+                Ins::Const(v) => v,
+                Ins::Load(s) => {
+                    for (j, &x) in wrt.iter().enumerate() {
+                        dk[j] = if x == s { 1.0 } else { 0.0 };
+                    }
+                    slots[s]
+                }
+                Ins::Add(a, b) => {
+                    chain(1.0, a, 1.0, Some(b));
+                    r[a] + r[b]
+                }
+                Ins::Mul(a, b) => {
+                    chain(r[b], a, r[a], Some(b));
+                    r[a] * r[b]
+                }
+                Ins::PowI(a, n) => {
+                    chain(if n == 0 { 0.0 } else { f64::from(n) * r[a].powi(n - 1) }, a, 0.0, None);
+                    r[a].powi(n)
+                }
+                Ins::PowF(a, b) => {
+                    let v = r[a].powf(r[b]);
+                    let constant_exponent = done[b * w..(b + 1) * w].iter().all(|x| *x == 0.0);
+                    if constant_exponent {
+                        chain(r[b] * r[a].powf(r[b] - 1.0), a, 0.0, None);
+                    } else {
+                        chain(r[b] * r[a].powf(r[b] - 1.0), a, v * r[a].ln(), Some(b));
+                    }
+                    v
+                }
+                Ins::Sqrt(a) => {
+                    let v = r[a].sqrt();
+                    chain(0.5 / v, a, 0.0, None);
+                    v
+                }
+                Ins::Sin(a) => {
+                    chain(r[a].cos(), a, 0.0, None);
+                    r[a].sin()
+                }
+                Ins::Cos(a) => {
+                    chain(-r[a].sin(), a, 0.0, None);
+                    r[a].cos()
+                }
+                Ins::Tan(a) => {
+                    let v = r[a].tan();
+                    chain(1.0 + v * v, a, 0.0, None);
+                    v
+                }
+                Ins::Exp(a) => {
+                    let v = r[a].exp();
+                    chain(v, a, 0.0, None);
+                    v
+                }
+                Ins::Log(a) => {
+                    chain(1.0 / r[a], a, 0.0, None);
+                    r[a].ln()
+                }
+                Ins::Fun(f, a) => {
+                    let x = r[a];
+                    let s = match f {
+                        Func::Abs | Func::Sign if x == 0.0 => 0.0,
+                        Func::Abs => x.signum(),
+                        Func::Sign => 0.0,
+                        Func::Asin => 1.0 / (1.0 - x * x).sqrt(),
+                        Func::Acos => -1.0 / (1.0 - x * x).sqrt(),
+                        Func::Sin => x.cos(),
+                        Func::Cos => -x.sin(),
+                        Func::Tan => 1.0 + x.tan().powi(2),
+                        Func::Exp => x.exp(),
+                        Func::Log => 1.0 / x,
+                        Func::Atan2 => f64::NAN,
+                    };
+                    chain(s, a, 0.0, None);
+                    f.eval(&[x])
+                }
+                Ins::Atan2(a, b) => {
+                    let (y, x) = (r[a], r[b]);
+                    let n = x * x + y * y;
+                    chain(x / n, a, -y / n, Some(b));
+                    y.atan2(x)
+                }
+            };
+        }
+        for (i, &k) in self.outputs.iter().enumerate() {
+            out[i] = r[k];
+            jac[i * w..(i + 1) * w].copy_from_slice(&d[k * w..(k + 1) * w]);
+        }
+    }
+}
+
+/// Drops the instructions no output needs (intermediates a program does not use) and
+/// renumbers the rest, keeping their order.
+fn prune(ins: Vec<Ins>, outputs: Vec<usize>) -> (Vec<Ins>, Vec<usize>) {
+    let mut live = vec![false; ins.len()];
+    for &o in &outputs {
+        live[o] = true;
+    }
+    for k in (0..ins.len()).rev() {
+        if live[k] {
+            for a in ins[k].args().into_iter().flatten() {
+                live[a] = true;
+            }
+        }
+    }
+    let mut rename = vec![usize::MAX; ins.len()];
+    let mut kept = Vec::with_capacity(live.iter().filter(|x| **x).count());
+    for (k, i) in ins.iter().enumerate() {
+        if live[k] {
+            rename[k] = kept.len();
+            kept.push(i.renamed(&rename));
+        }
+    }
+    (kept, outputs.iter().map(|&o| rename[o]).collect())
+}
+
+/// The slots of a model's symbols: parameters, q, q̇, q̈, inputs, t, in this order.
+#[derive(Clone, Debug)]
+pub struct Layout {
+    /// The symbol of each slot.
+    pub names: Vec<String>,
+    index: HashMap<String, usize>,
+    np: usize,
+    f: usize,
+    nu: usize,
+}
+
+impl Layout {
+    /// The layout of a model.
+    pub fn of(m: &Model) -> Layout {
+        let mut names: Vec<String> = m.parameters.iter().map(|(p, _)| p.clone()).collect();
+        names.extend(m.coordinates.iter().cloned());
+        names.extend(m.coordinates.iter().map(|q| Model::velocity(q)));
+        names.extend(m.coordinates.iter().map(|q| Model::acceleration(q)));
+        names.extend(m.inputs.iter().cloned());
+        names.push(m.time.clone());
+        let index = names.iter().enumerate().map(|(i, n)| (n.clone(), i)).collect();
+        Layout { names, index, np: m.parameters.len(), f: m.dof(), nu: m.inputs.len() }
+    }
+
+    /// The slot of a symbol.
+    pub fn slot(&self, name: &str) -> Option<usize> {
+        self.index.get(name).copied()
+    }
+
+    /// The number of slots.
+    pub fn len(&self) -> usize {
+        self.names.len()
+    }
+
+    /// Whether there are no slots (never: t has one).
+    pub fn is_empty(&self) -> bool {
+        self.names.is_empty()
+    }
+
+    /// The slot of parameter `i`.
+    pub fn p(&self, i: usize) -> usize {
+        i
+    }
+
+    /// The slot of coordinate `i`.
+    pub fn q(&self, i: usize) -> usize {
+        self.np + i
+    }
+
+    /// The slot of velocity `i`.
+    pub fn qd(&self, i: usize) -> usize {
+        self.np + self.f + i
+    }
+
+    /// The slot of acceleration `i`.
+    pub fn qdd(&self, i: usize) -> usize {
+        self.np + 2 * self.f + i
+    }
+
+    /// The slot of input `i`.
+    pub fn u(&self, i: usize) -> usize {
+        self.np + 3 * self.f + i
+    }
+
+    /// The slot of t.
+    pub fn t(&self) -> usize {
+        self.np + 3 * self.f + self.nu
+    }
+
+    /// Slot values: the parameter defaults, everything else 0.
+    pub fn defaults(&self, m: &Model) -> Vec<f64> {
+        let mut v = vec![0.0; self.len()];
+        for (i, (_, x)) in m.parameters.iter().enumerate() {
+            v[i] = *x;
+        }
+        v
+    }
+
+    /// Every symbol bound to its slot.
+    pub fn sources(&self) -> HashMap<String, Source> {
+        self.index.iter().map(|(n, &i)| (n.clone(), Source::Slot(i))).collect()
+    }
+}
+
+/// A [`Program`] of a derivation's expressions over the [`Layout`] of its model, with
+/// its named intermediates.
+#[derive(Clone, Debug)]
+pub struct Evaluator {
+    /// The slots.
+    pub layout: Layout,
+    program: Program,
+}
+
+impl Evaluator {
+    /// Compiles `exprs` of the derivation `d` (written in its symbols and intermediates).
+    pub fn new(d: &Derivation, exprs: &[Atom]) -> Result<Evaluator, CompileError> {
+        Evaluator::with_inputs(d, exprs, None)
+    }
+
+    /// [`Evaluator::new`] with the inputs given as expressions of the other symbols
+    /// (an input that `inputs` leaves out is 0); `None` keeps the inputs as slots.
+    pub fn with_inputs(
+        d: &Derivation,
+        exprs: &[Atom],
+        inputs: Option<&[(String, Expr)]>,
+    ) -> Result<Evaluator, CompileError> {
+        let layout = Layout::of(&d.model);
+        let mut symbols = layout.sources();
+        if let Some(given) = inputs {
+            for u in &d.model.inputs {
+                let e = given.iter().find(|(n, _)| n == u).map_or(Expr::int(0), |(_, e)| e.clone());
+                symbols.insert(u.clone(), Source::Expr(e));
+            }
+        }
+        let intermediates: Vec<(String, Expr)> =
+            d.intermediates.iter().map(|(n, a)| (n.clone(), cas::to_expr(a))).collect();
+        let exprs: Vec<Expr> = exprs.iter().map(cas::to_expr).collect();
+        let program = Program::compile_on(&intermediates, &exprs, &symbols)?;
+        Ok(Evaluator { layout, program })
+    }
+
+    /// The compiled program.
+    pub fn program(&self) -> &Program {
+        &self.program
+    }
+
+    /// Evaluates every expression at `slots` (see [`Layout`]).
+    pub fn eval(&self, slots: &[f64], out: &mut [f64]) {
+        self.program.eval(slots, out)
+    }
+
+    /// The values as a new vector.
+    pub fn values(&self, slots: &[f64]) -> Vec<f64> {
+        let mut out = vec![0.0; self.program.outputs()];
+        self.program.eval(slots, &mut out);
+        out
+    }
+
+    /// Values and partial derivatives by `wrt` (see [`Program::jacobian`]).
+    pub fn jacobian(&self, slots: &[f64], wrt: &[usize]) -> (Vec<f64>, Vec<f64>) {
+        let n = self.program.outputs();
+        let mut out = vec![0.0; n];
+        let mut jac = vec![0.0; n * wrt.len()];
+        self.program.jacobian(slots, wrt, &mut out, &mut jac);
+        (out, jac)
+    }
+}
