@@ -593,7 +593,6 @@ pub fn run(d: &Derivation, o: &Options, progress: &mut dyn FnMut(f64)) -> Result
     let mut report = ConstraintReport::default();
     let mut y = y0;
     let intervals = (o.t_end / o.dt_out * (1.0 + 1e-12)).floor() as usize;
-    let progress = progress;
     for k in 1..=intervals {
         let (t0, t1) = ((k - 1) as f64 * o.dt_out, k as f64 * o.dt_out);
         let ode = Ode { sim: &sim, progress: RefCell::new(&mut *progress) };
@@ -675,7 +674,7 @@ pub fn consistent_initial(d: &Derivation, z: &[f64], given: &[bool]) -> Result<(
         values
             .iter()
             .enumerate()
-            .filter(|(_, v)| !(v.abs() <= 1e-9))
+            .filter(|(_, v)| v.is_nan() || v.abs() > 1e-9)
             .map(|(k, v)| format!("`{}` = {v:.6e}", paths[offset + k]))
             .collect()
     };
@@ -739,7 +738,7 @@ pub fn consistent_initial(d: &Derivation, z: &[f64], given: &[bool]) -> Result<(
         let rows: Vec<String> = rates
             .iter()
             .enumerate()
-            .filter(|(_, v)| !(v.abs() <= 1e-9))
+            .filter(|(_, v)| v.is_nan() || v.abs() > 1e-9)
             .map(|(k, v)| {
                 let what = if k < r.holonomic.len() { "the rate of " } else { "" };
                 format!("{what}`{}` = {v:.6e}", paths[k])
