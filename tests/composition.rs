@@ -225,7 +225,7 @@ fn rolling_wheel_rolls_straight_and_on_a_circle() {
 
 /// Every constrained example simulated for 2 s from a consistent state: Φ and Ψ hold,
 /// the energy balance closes (scleronomic examples), and λ, μ satisfy the full
-/// equations M q̈ + h − Q = Aᵀ ν, with q̈ from central differences of the simulated q̇.
+/// equations M q̈ + h − Q = Aᵀ ν, with q̈ from fourth-order central differences of the simulated q̇.
 #[test]
 fn constrained_examples_simulate_on_their_constraints() {
     let starts = [
@@ -257,13 +257,15 @@ fn constrained_examples_simulate_on_their_constraints() {
         let nh = r.holonomic.len();
         assert_eq!(traj.force_names.len(), nh + r.nonholonomic.len());
         let mut worst = 0.0f64;
-        for k in 1..traj.t.len() - 1 {
+        for k in 2..traj.t.len() - 2 {
             let mut env = Env::defaults(&d.model);
             env.set(&d.model.time, traj.t[k]);
             for (i, q) in d.model.coordinates.iter().enumerate() {
                 env.set(q, traj.states[k][i]);
                 env.set(&Model::velocity(q), traj.states[k][f + i]);
-                let a = (traj.states[k + 1][f + i] - traj.states[k - 1][f + i]) / (2.0 * dt);
+                // Fourth-order central difference of the simulated velocity.
+                let v = |j: usize| traj.states[j][f + i];
+                let a = (v(k - 2) - 8.0 * v(k - 1) + 8.0 * v(k + 1) - v(k + 2)) / (12.0 * dt);
                 env.set(&Model::acceleration(q), a);
             }
             let nu = &traj.forces[k];
@@ -281,7 +283,7 @@ fn constrained_examples_simulate_on_their_constraints() {
             }
         }
         eprintln!("{name}: max |M q̈ + h − Q − Aᵀν| / (1 + |ν|) = {worst:.2e}");
-        assert!(worst < 1e-4, "{name}: M q̈ + h − Q − Aᵀν = {worst}");
+        assert!(worst < 1e-6, "{name}: M q̈ + h − Q − Aᵀν = {worst}");
     }
 }
 
@@ -428,4 +430,147 @@ fn nonholonomic_frequency_response_equals_its_second_order_equations() {
     let h = p.response(w).unwrap();
     let gamma = cl.positions.iter().position(|q| q == "gamma").unwrap();
     assert_close(h[(gamma, 1)].norm(), 4.0 / (2.0 * 0.09 * w * w), 1e-10, "|H(gamma, M_gamma)|");
+}
+
+// ---------------------------------------------------------------------------------
+// The matrix: every model class through every consumer.
+
+/// A rigid body on a spring-loaded two-axis joint written with small angles (notes
+/// 2.49), and the Cardan body of tests/kinematics.rs with a `matrix` frame, both with
+/// springs so that they have an equilibrium.
+fn small_angle_and_matrix_models() -> Vec<(String, Model, &'static str)> {
+    let small = r#"{"name": "small", "coordinates": ["a", "b"], "parameters": {"m": 2, "l": 0.5, "k": 40, "g": 9.81},
+        "frames": {"K": {"rotation": [["x","a"],["y","b"]], "small_angles": true}},
+        "bodies": [{"name": "b", "mass": "m", "position": ["l*b", "-l*a", "-l"], "frame": "K", "inertia": ["0.1","0.2","0.3"]}],
+        "gravity": ["0", "0", "-g"], "potential": ["1/2*k*(a^2 + b^2)"],
+        "linearize": {"point": {"a": "0", "b": "0"}}}"#;
+    let matrix = r#"{"name": "matrix", "coordinates": ["alpha", "z"], "parameters": {"k": 10, "c": 3},
+        "frames": {"K": {"matrix": [["cos(alpha)","-sin(alpha)","0"],["sin(alpha)","cos(alpha)","0"],["0","0","1"]]}},
+        "bodies": [{"name": "b", "mass": "1", "position": ["0.2*cos(alpha)","0.2*sin(alpha)","z"], "frame": "K", "inertia": ["1","2","3"]}],
+        "potential": ["1/2*k*alpha^2 + 1/2*c*z^2"],
+        "linearize": {"point": {"alpha": "0", "z": "0"}}}"#;
+    vec![
+        ("small angles".into(), model(small), r#"{"a": 0.1, "b_dot": 0.5}"#),
+        ("matrix frame".into(), model(matrix), r#"{"alpha": 0.2, "z_dot": 0.5}"#),
+    ]
+}
+
+/// The UR5 with a `linearize` reference (the arm stretched out sideways).
+fn ur5_linearized() -> Model {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/ur5_robot.urdf");
+    let i = eomgen::import::urdf::import_file(&path).unwrap();
+    let mut v: serde_json::Value = serde_json::from_str(&i.json).unwrap();
+    v["linearize"] = serde_json::json!({"point": {"shoulder_pan_joint": "0", "shoulder_lift_joint": "-pi/2", "elbow_joint": "0.3",
+        "wrist_1_joint": "0", "wrist_2_joint": "0", "wrist_3_joint": "0"}});
+    eomgen::model::from_str(&v.to_string()).unwrap()
+}
+
+/// h − Q (or of a constrained model h_r − Q_r and Φ) at q, q̇ = 0 by tree evaluation
+/// (intermediates evaluated in order): independent of the compiled evaluator.
+fn static_residual(d: &Derivation, q: &[f64]) -> f64 {
+    let mut env = Env::defaults(&d.model);
+    for (name, x) in d.model.coordinates.iter().zip(q) {
+        env.set(name, *x);
+    }
+    if let Some(l) = &d.model.linearize {
+        for (u, e) in d.model.inputs.iter().zip(&l.inputs) {
+            let v = env.num(&eomgen::cas::to_atom(e));
+            env.set(u, v);
+        }
+    }
+    for (name, a) in &d.intermediates {
+        let v = env.num(a);
+        env.set(name, v);
+    }
+    let rows: Vec<f64> = match &d.constraints {
+        None => d.eom.h.iter().zip(&d.eom.q).map(|(h, x)| env.num(h) - env.num(x)).collect(),
+        Some(r) => {
+            let mut v: Vec<f64> = r.h.iter().zip(&r.q).map(|(h, x)| env.num(h) - env.num(x)).collect();
+            v.extend(r.holonomic.iter().map(|p| env.num(p)));
+            v
+        }
+    };
+    rows.iter().fold(0.0f64, |m, x| m.max(x.abs()))
+}
+
+/// Each model class (planar explicit, spatial on intermediates, URDF, holonomic,
+/// nonholonomic, a time-varying reference, small angles, a matrix frame) through each
+/// consumer (JSON, Rust, LaTeX, linearization with its numeric section, simulate,
+/// equilibrium, FRF). Every cell works and is checked (simulate: the energy balance or
+/// the constraints; equilibrium: the residual by tree evaluation; FRF: finite and equal
+/// on the grid and dense routes), or refuses with the reason.
+#[test]
+fn every_model_class_through_every_consumer() {
+    let mut classes: Vec<(String, Model, &str)> = vec![
+        ("planar explicit".into(), example("double_pendulum"), r#"{"phi1": 0.3}"#),
+        (
+            "spatial on intermediates".into(),
+            eomgen::model::from_str(&eomgen::generators::spatial_chain(2)).unwrap(),
+            r#"{"a1": 0.3, "b2": -0.2}"#,
+        ),
+        ("URDF".into(), ur5_linearized(), r#"{"shoulder_lift_joint": -1.0}"#),
+        ("holonomic".into(), constrained("slider_crank"), r#"{"phi_dot": 3.0}"#),
+        ("nonholonomic".into(), constrained("rolling_wheel"), r#"{"beta_dot": 2.0, "gamma_dot": 0.3}"#),
+        ("time-varying reference".into(), example("rotating_roll"), r#"{"theta": 0.01, "phi_dot": 100}"#),
+    ];
+    classes.extend(small_angle_and_matrix_models());
+    let mut table = Vec::new();
+    for (class, m, start) in classes {
+        let d = derive(m);
+        let mut row = vec![class.clone()];
+        // Emitters.
+        let json = eomgen::emit::json::to_string(&d);
+        assert!(json.contains("\"mass_matrix\""), "{class}: JSON");
+        let doc = eomgen::emit::ir::doc(&d);
+        assert!(eomgen::emit::rust::module(&doc, "test").contains("pub fn rhs"), "{class}: Rust");
+        let tex = eomgen::emit::latex::latex(&doc, &eomgen::emit::latex::LatexOptions::default());
+        assert!(tex.contains("M"), "{class}: LaTeX");
+        row.push("json rust latex".into());
+        // Linearization and its numeric section.
+        let n = d.numeric.as_ref().unwrap_or_else(|| panic!("{class}: a numeric section"));
+        let (a, _) = n.state_space.as_ref().unwrap_or_else(|| panic!("{class}: A, B"));
+        assert!(a.iter().all(|x| x.is_finite()), "{class}: A finite");
+        row.push(format!("A {}x{}", a.nrows(), a.ncols()));
+        // simulate.
+        let (z, given) = simulate::parse_initial_given(&d.model, Some(start)).unwrap();
+        let (z, _) = simulate::consistent_initial(&d, &z, &given).unwrap_or_else(|e| panic!("{class}: {e}"));
+        let traj = match simulate::run(&d, &sim_options(z, 0.2, 0.01), &mut |_| {}) {
+            Ok(t) => t,
+            Err(e) => panic!("{class}: simulate: {e}"),
+        };
+        if !traj.rheonomic {
+            let err = traj.balance_error();
+            assert!(err.abs() <= 1e-7 * traj.energy(0).abs().max(1.0), "{class}: energy balance {err}");
+        }
+        if let Some(c) = traj.constraints {
+            assert!(c.holonomic < 1e-10 && c.nonholonomic < 1e-10, "{class}: {c:?}");
+        }
+        assert!(traj.states.last().unwrap() != &traj.states[0], "{class}: it moves");
+        row.push(format!("simulate E err {:.1e}", traj.balance_error()));
+        // equilibrium, from the state simulated to (coordinates only).
+        let guess: Vec<f64> = traj.states.last().unwrap()[..d.model.dof()].to_vec();
+        match equilibrium::find(&d, &guess) {
+            Ok(e) => {
+                let r = static_residual(&d, &e.point);
+                assert!(r < 1e-8, "{class}: equilibrium residual {r} by tree evaluation at {:?}", e.point);
+                row.push(format!("equilibrium free {}", e.free));
+            }
+            // A gyroscopic rotor about a spinning reference has none at rest nearby.
+            Err(e) => row.push(format!("equilibrium: {e}")),
+        }
+        // FRF.
+        let freqs = [0.3, 1.0, 3.0];
+        match frf::plant(&d, &frf::Excitation::Force) {
+            Ok(p) => {
+                let (g, dense) = (frf::compute(&p, &freqs), frf::compute_dense(&p, &freqs));
+                for (x, y) in g.magnitude.iter().flatten().flatten().zip(dense.magnitude.iter().flatten().flatten()) {
+                    assert!(x.is_finite() && (x - y).abs() <= 1e-9 * (1.0 + y.abs()), "{class}: FRF {x} vs {y}");
+                }
+                row.push("frf".into());
+            }
+            Err(e) => panic!("{class}: FRF: {e}"),
+        }
+        table.push(row.join(" | "));
+    }
+    eprintln!("{}", table.join("\n"));
 }
