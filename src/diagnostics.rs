@@ -3,10 +3,12 @@
 //! coordinates named), and coordinates that no energy or force depends on.
 
 use nalgebra::DMatrix;
+use symbolica::atom::Atom;
 
 use crate::cas;
 use crate::energy::Energies;
 use crate::eval::Env;
+use crate::evaluator::Evaluator;
 use crate::intermediates::Tape;
 use crate::lagrange::Eom;
 use crate::linearize::Linearized;
@@ -37,8 +39,8 @@ pub fn check_on(m: &Model, e: &Energies, eom: &Eom, lin: Option<&Linearized>, ta
         })
         .map(|q| format!("the coordinate `{q}` appears in no energy and no force: its equation of motion is 0 = 0"))
         .collect();
-    let exprs = tape.exprs();
-    out.extend(singular_mass_with(m, eom, lin, &|env| Tape::evaluate(&exprs, env)));
+    let intermediates: Vec<(String, Atom)> = tape.entries().map(|(n, a)| (n.to_string(), a.clone())).collect();
+    out.extend(singular_mass_with(m, eom, lin, &intermediates));
     out
 }
 
@@ -78,14 +80,17 @@ fn samples(m: &Model, lin: Option<&Linearized>) -> Vec<(String, Env)> {
 }
 
 fn singular_mass(m: &Model, eom: &Eom, lin: Option<&Linearized>) -> Vec<String> {
-    singular_mass_with(m, eom, lin, &|_| {})
+    singular_mass_with(m, eom, lin, &[])
 }
 
-fn singular_mass_with(m: &Model, eom: &Eom, lin: Option<&Linearized>, extend: &dyn Fn(&mut Env)) -> Vec<String> {
+/// M sampled by the compiled evaluator (its intermediates computed in order).
+fn singular_mass_with(m: &Model, eom: &Eom, lin: Option<&Linearized>, intermediates: &[(String, Atom)]) -> Vec<String> {
     let f = m.dof();
-    for (where_, mut env) in samples(m, lin) {
-        extend(&mut env);
-        let mm = DMatrix::from_fn(f, f, |i, j| env.num(&eom.mass_matrix[i][j]));
+    let entries: Vec<Atom> = eom.mass_matrix.iter().flatten().cloned().collect();
+    let Ok(ev) = Evaluator::for_model(m, intermediates, &entries) else { return vec![] };
+    for (where_, env) in samples(m, lin) {
+        let slots: Vec<f64> = ev.layout.names.iter().map(|n| env.get(n).unwrap_or(0.0)).collect();
+        let mm = DMatrix::from_row_slice(f, f, &ev.values(&slots));
         if mm.iter().any(|x| !x.is_finite()) {
             continue;
         }

@@ -505,16 +505,31 @@ impl Evaluator {
         exprs: &[Atom],
         inputs: Option<&[(String, Expr)]>,
     ) -> Result<Evaluator, CompileError> {
-        let layout = Layout::of(&d.model);
+        Evaluator::build(&d.model, &d.intermediates, exprs, inputs)
+    }
+
+    /// [`Evaluator::new`] before a [`Derivation`] exists: the model and the named
+    /// intermediates the expressions are written in.
+    pub fn for_model(m: &Model, intermediates: &[(String, Atom)], exprs: &[Atom]) -> Result<Evaluator, CompileError> {
+        Evaluator::build(m, intermediates, exprs, None)
+    }
+
+    fn build(
+        m: &Model,
+        intermediates: &[(String, Atom)],
+        exprs: &[Atom],
+        inputs: Option<&[(String, Expr)]>,
+    ) -> Result<Evaluator, CompileError> {
+        let layout = Layout::of(m);
         let mut symbols = layout.sources();
         if let Some(given) = inputs {
-            for u in &d.model.inputs {
+            for u in &m.inputs {
                 let e = given.iter().find(|(n, _)| n == u).map_or(Expr::int(0), |(_, e)| e.clone());
                 symbols.insert(u.clone(), Source::Expr(e));
             }
         }
         let intermediates: Vec<(String, Expr)> =
-            d.intermediates.iter().map(|(n, a)| (n.clone(), cas::to_expr(a))).collect();
+            intermediates.iter().map(|(n, a)| (n.clone(), cas::to_expr(a))).collect();
         let exprs: Vec<Expr> = exprs.iter().map(cas::to_expr).collect();
         let program = Program::compile_on(&intermediates, &exprs, &symbols)?;
         Ok(Evaluator { layout, program })

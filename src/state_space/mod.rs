@@ -4,9 +4,14 @@
 
 pub mod numeric;
 
+use std::collections::HashMap;
+
 use nalgebra::DMatrix;
 
+use crate::cas;
 use crate::eval::Env;
+use crate::evaluator::{Program, Source};
+use crate::expr::Expr;
 use crate::kinematics::Matrix;
 use crate::linearize::Linearized;
 use crate::model::Model;
@@ -33,11 +38,22 @@ pub struct Numeric {
     pub warnings: Vec<String>,
 }
 
-/// Evaluates a symbolic matrix.
+/// Evaluates a symbolic matrix with the values of `env`, by the compiled evaluator
+/// ([`crate::evaluator::Program`]); NaN where an entry has no value.
 pub fn evaluate(env: &Env, m: &Matrix) -> DMatrix<f64> {
     let rows = m.len();
     let cols = m.first().map_or(0, Vec::len);
-    DMatrix::from_fn(rows, cols, |i, j| env.num(&m[i][j]))
+    let symbols: HashMap<String, Source> = env.0.iter().map(|(k, v)| (k.clone(), Source::Const(*v))).collect();
+    let exprs: Vec<Expr> = m.iter().flatten().map(cas::to_expr).collect();
+    match Program::compile(&exprs, &symbols) {
+        Ok(p) => {
+            let mut out = vec![0.0; exprs.len()];
+            p.eval(&[], &mut out);
+            DMatrix::from_row_slice(rows, cols, &out)
+        }
+        // A symbol without a value: each entry on its own, NaN where it has none.
+        Err(_) => DMatrix::from_fn(rows, cols, |i, j| env.num(&m[i][j])),
+    }
 }
 
 /// The numeric section for a linearization; `dt` adds the discrete-time matrices.
