@@ -196,17 +196,4 @@ impl Tape {
         }
         cas::expand(&out)
     }
-
-    /// The entries as expression trees, for repeated numerical evaluation.
-    pub fn exprs(&self) -> Vec<(String, crate::expr::Expr)> {
-        self.entries().map(|(n, d)| (n.to_string(), cas::to_expr(d))).collect()
-    }
-
-    /// Every entry's value, in order, added to `env` (which has the model symbols).
-    pub fn evaluate(exprs: &[(String, crate::expr::Expr)], env: &mut crate::eval::Env) {
-        for (n, e) in exprs {
-            let v = e.eval(&|s| env.get(s)).unwrap_or(f64::NAN);
-            env.set(n, v);
-        }
-    }
 }
