@@ -2,7 +2,8 @@
 //! common-subexpression elimination: `cargo run --example opcount -- 8 12`; `arm7`
 //! (or `armN`) counts the serial arm of `generators::arm(N)`, derived on named
 //! intermediates: every intermediate that M and h need is counted once, plus the
-//! CSE of M and h on top of them.
+//! CSE of M and h on top of them; `arm7p` (or `armNpK`) the same arm with joint K
+//! prismatic, `generators::arm_prismatic(N, K)` (K = N/2 + 1 when left out).
 //!
 //! Counting rule (close to SymPy's `count_ops`): a sum of k terms is k − 1 additions or
 //! subtractions, a product of k factors k − 1 multiplications or divisions (a numeric
@@ -43,8 +44,26 @@ fn symbols<'a>(e: &'a Expr, out: &mut Vec<&'a str>) {
     }
 }
 
-fn arm(n: usize) {
-    let m = eomgen::model::from_str(&eomgen::generators::arm(n)).unwrap();
+/// `armN` (`None`), or `armNp` / `armNpK` (`Some(K)`).
+fn arm_arg(a: &str) -> Option<(usize, Option<usize>)> {
+    let rest = a.strip_prefix("arm")?;
+    match rest.split_once('p') {
+        None => Some((rest.parse().ok()?, None)),
+        Some((n, "")) => n.parse().ok().map(|n: usize| (n, Some(n / 2 + 1))),
+        Some((n, k)) => Some((n.parse().ok()?, Some(k.parse().ok()?))),
+    }
+}
+
+fn arm(n: usize, prismatic: Option<usize>) {
+    let model = match prismatic {
+        None => eomgen::generators::arm(n),
+        Some(k) => eomgen::generators::arm_prismatic(n, k),
+    };
+    let m = eomgen::model::from_str(&model).unwrap();
+    let what = match prismatic {
+        None => format!("arm n = {n}"),
+        Some(k) => format!("arm n = {n}, joint {k} prismatic"),
+    };
     let d = eomgen::derive(m, &eomgen::Options::default()).unwrap();
     let doc = eomgen::emit::ir::doc(&d);
     for (label, fast) in [("as derived", false), ("with angle sums expanded (as in rhs)", true)] {
@@ -74,7 +93,7 @@ fn arm(n: usize) {
         let shared = eomgen::emit::rust::cse(&roots, &|i| format!("x{i}"));
         let after: usize = shared.defs.iter().chain(&shared.roots).map(ops).sum();
         eprintln!(
-            "arm n = {n} ({label}): {} intermediates, {inter} operations ({calls} sin/cos calls), \
+            "{what} ({label}): {} intermediates, {inter} operations ({calls} sin/cos calls), \
              M and h on them {after} after CSE: {} in all",
             used.len(),
             inter + after
@@ -84,8 +103,8 @@ fn arm(n: usize) {
 
 fn main() {
     for a in std::env::args().skip(1) {
-        if let Some(n) = a.strip_prefix("arm").and_then(|n| n.parse::<usize>().ok()) {
-            arm(n);
+        if let Some((n, prismatic)) = arm_arg(&a) {
+            arm(n, prismatic);
         }
     }
     for n in std::env::args().skip(1).filter_map(|a| a.parse::<usize>().ok()) {

@@ -8,6 +8,8 @@
 //!   the first joint; linearized about hanging.
 //! - [`spatial_chain`]: a chain of n rigid rods, each hinged to the previous one by two
 //!   Cardan-angle joints (x then y), gravity; linearized about hanging.
+//! - [`arm`]: a serial arm of n revolute joints with full inertia tensors;
+//!   [`arm_prismatic`] the same arm with one joint a slide along its axis.
 
 use serde_json::{json, Map, Value};
 
@@ -114,6 +116,19 @@ pub fn spatial_chain(n: usize) -> String {
 /// `[0, 0, d_i]` in Kᵢ from joint i, link i's centre of mass at `[cx_i, cy_i, cz_i]` in
 /// Kᵢ from joint i, with a full inertia tensor (products of inertia too); gravity.
 pub fn arm(n: usize) -> String {
+    arm_with(n, None)
+}
+
+/// The arm of [`arm`] with joint k (1-based) prismatic: Kₖ is Kₖ₋₁ (no rotation), and
+/// the point `slide{k}`, placed from joint k with the offset qₖ along the axis that
+/// joint k would turn about (z for odd k, y for even k) in Kₖ, carries link k and
+/// joint k + 1 (their placements are from `slide{k}`).
+pub fn arm_prismatic(n: usize, k: usize) -> String {
+    assert!((1..=n).contains(&k), "the prismatic joint is one of the arm's joints");
+    arm_with(n, Some(k))
+}
+
+fn arm_with(n: usize, prismatic: Option<usize>) -> String {
     let mut coords = Vec::new();
     let mut params = Map::new();
     let mut frames = Map::new();
@@ -140,14 +155,28 @@ pub fn arm(n: usize) -> String {
             params.insert(format!("{p}{i}"), json!((v * 1e6_f64).round() / 1e6));
         }
         let axis = if i % 2 == 1 { "z" } else { "y" };
+        let slides = prismatic == Some(i);
         let mut frame = Map::new();
-        frame.insert("rotation".into(), json!([[axis, format!("q{i}")]]));
+        frame.insert("rotation".into(), if slides { json!([]) } else { json!([[axis, format!("q{i}")]]) });
         if i > 1 {
             frame.insert("parent".into(), json!(format!("K{}", i - 1)));
         }
         frames.insert(format!("K{i}"), Value::Object(frame));
-        let from = |p: &mut Map<String, Value>| {
+        if slides {
+            let mut p = Map::new();
             if i > 1 {
+                p.insert("from".into(), json!(format!("joint{i}")));
+            }
+            p.insert("in".into(), json!(format!("K{i}")));
+            let q = format!("q{i}");
+            let offset = if axis == "z" { ["0", "0", q.as_str()] } else { ["0", q.as_str(), "0"] };
+            p.insert("offset".into(), json!(offset));
+            points.insert(format!("slide{i}"), Value::Object(p));
+        }
+        let from = |p: &mut Map<String, Value>| {
+            if slides {
+                p.insert("from".into(), json!(format!("slide{i}")));
+            } else if i > 1 {
                 p.insert("from".into(), json!(format!("joint{i}")));
             }
         };
@@ -169,9 +198,21 @@ pub fn arm(n: usize) -> String {
             "inertia": [[j("xx"), j("xy"), j("xz")], [j("xy"), j("yy"), j("yz")], [j("xz"), j("yz"), j("zz")]],
         }));
     }
+    let (name, description) = match prismatic {
+        None => (
+            format!("arm_{n}"),
+            format!("Serial arm of {n} revolute joints about z, y, z, y, ..., full inertia tensors, gravity."),
+        ),
+        Some(k) => (
+            format!("arm_{n}_prismatic_{k}"),
+            format!(
+                "Serial arm of {n} joints about (and, joint {k}, along) z, y, z, y, ..., full inertia tensors, gravity."
+            ),
+        ),
+    };
     let model = json!({
-        "name": format!("arm_{n}"),
-        "description": format!("Serial arm of {n} revolute joints about z, y, z, y, ..., full inertia tensors, gravity."),
+        "name": name,
+        "description": description,
         "coordinates": coords, "parameters": params, "frames": frames, "points": points, "bodies": bodies,
         "gravity": ["0", "0", "-g"],
     });

@@ -164,6 +164,9 @@ mod rnea {
 
     pub struct Link {
         pub axis: Vector3<f64>,
+        /// A prismatic joint: the link slides along `axis` (the previous link's frame)
+        /// by its coordinate instead of turning about it.
+        pub prismatic: bool,
         pub d: f64,
         pub com: Vector3<f64>,
         pub mass: f64,
@@ -182,10 +185,20 @@ mod rnea {
             let step: Vector3<f64> = rot * Vector3::new(0.0, 0.0, prev_d);
             ap += al.cross(&step) + w.cross(&w.cross(&step));
             p += step;
-            rot *= Rotation3::from_axis_angle(&nalgebra::Unit::new_normalize(l.axis), q[i]).into_inner();
-            let z = rot * l.axis;
-            al += z * qdd[i] + w.cross(&z) * qd[i];
-            w += z * qd[i];
+            let z = if l.prismatic {
+                // The link's origin slides by z q along z (fixed in the previous link).
+                let z = rot * l.axis;
+                let s = z * q[i];
+                ap += al.cross(&s) + w.cross(&w.cross(&s)) + 2.0 * w.cross(&z) * qd[i] + z * qdd[i];
+                p += s;
+                z
+            } else {
+                rot *= Rotation3::from_axis_angle(&nalgebra::Unit::new_normalize(l.axis), q[i]).into_inner();
+                let z = rot * l.axis;
+                al += z * qdd[i] + w.cross(&z) * qd[i];
+                w += z * qd[i];
+                z
+            };
             let c = rot * l.com;
             let ac = ap + al.cross(&c) + w.cross(&w.cross(&c));
             frames.push((rot, p, z, w, al, c, ac));
@@ -201,18 +214,22 @@ mod rnea {
             let f = fi + f_next;
             let lever: Vector3<f64> = p_next - p;
             let m = inertia * al + w.cross(&(inertia * w)) + c.cross(&fi) + n_next + lever.cross(&f_next);
-            tau[i] = z.dot(&m);
+            tau[i] = if l.prismatic { z.dot(&f) } else { z.dot(&m) };
             (f_next, n_next, p_next) = (f, m, p);
         }
         tau
     }
 }
 
-#[test]
-fn arm_matches_recursive_newton_euler() {
-    let n = 7;
-    let m = model(&eomgen::generators::arm(n));
-    let d = derive(m.clone(), Form::Auto);
+/// M and h of `generators::arm(n)` (`prismatic`: `arm_prismatic(n, k)`), derived in
+/// `form`, against the textbook recursive Newton–Euler algorithm, at 1e-10.
+fn check_arm_against_rnea(n: usize, prismatic: Option<usize>, form: Form) {
+    let json = match prismatic {
+        None => eomgen::generators::arm(n),
+        Some(k) => eomgen::generators::arm_prismatic(n, k),
+    };
+    let m = model(&json);
+    let d = derive(m.clone(), form);
     assert!(!d.intermediates.is_empty(), "the arm takes the intermediates form");
     let par = |name: String| m.parameters.iter().find(|(k, _)| *k == name).unwrap().1;
     let links: Vec<rnea::Link> = (1..=n)
@@ -220,6 +237,7 @@ fn arm_matches_recursive_newton_euler() {
             let j = |a: &str| par(format!("I{a}{i}"));
             rnea::Link {
                 axis: if i % 2 == 1 { nalgebra::Vector3::z() } else { nalgebra::Vector3::y() },
+                prismatic: prismatic == Some(i),
                 d: if i < n { par(format!("d{i}")) } else { 0.0 },
                 com: nalgebra::Vector3::new(par(format!("cx{i}")), par(format!("cy{i}")), par(format!("cz{i}"))),
                 mass: par(format!("m{i}")),
@@ -251,17 +269,31 @@ fn arm_matches_recursive_newton_euler() {
         let h = rnea::torques(&links, g, &q, &qd, &zero);
         let tau0 = rnea::torques(&links, g, &q, &zero, &zero);
         for r in 0..n {
-            assert_close(env.num(&d.eom.h[r]), h[r], 1e-10, &format!("h[{r}]"));
+            assert_close(env.num(&d.eom.h[r]), h[r], 1e-10, &format!("{} h[{r}]", m.name));
         }
         for c in 0..n {
             let mut e = zero.clone();
             e[c] = 1.0;
             let col = rnea::torques(&links, g, &q, &zero, &e);
             for r in 0..n {
-                assert_close(env.num(&d.eom.mass_matrix[r][c]), col[r] - tau0[r], 1e-10, &format!("M[{r}][{c}]"));
+                let what = format!("{} M[{r}][{c}]", m.name);
+                assert_close(env.num(&d.eom.mass_matrix[r][c]), col[r] - tau0[r], 1e-10, &what);
             }
         }
     }
+}
+
+#[test]
+fn arm_matches_recursive_newton_euler() {
+    check_arm_against_rnea(7, None, Form::Auto);
+}
+
+/// The arm with a prismatic joint (composite rigid bodies with a slide, issue 23)
+/// against the textbook recursion with the slide in it.
+#[test]
+fn prismatic_arm_matches_recursive_newton_euler() {
+    check_arm_against_rnea(7, Some(4), Form::Auto);
+    check_arm_against_rnea(4, Some(1), Form::Intermediates);
 }
 
 /// An arm in the relative form with a small-angle frame, a body placed from another
@@ -331,6 +363,70 @@ fn arm_mass_matrix_and_h_are_single_entries() {
     for (k, x) in d.eom.mass_matrix.iter().flatten().chain(&d.eom.h).enumerate() {
         assert!(eomgen::cas::is_trivial(x), "entry {k}: {x}");
     }
+}
+
+/// The arm with one prismatic joint keeps composite rigid bodies (issue 23): every entry
+/// of M and h is one named intermediate or a number, as for the all-revolute arm (the
+/// body-by-body sum, taken where an offset depending on q was refused, leaves sums).
+#[test]
+fn prismatic_arm_mass_matrix_and_h_are_single_entries() {
+    for k in [1, 4, 7] {
+        let d = derive(model(&eomgen::generators::arm_prismatic(7, k)), Form::Auto);
+        for (e, x) in d.eom.mass_matrix.iter().flatten().chain(&d.eom.h).enumerate() {
+            assert!(eomgen::cas::is_trivial(x), "joint {k} prismatic, entry {e}: {x}");
+        }
+    }
+}
+
+/// Short prismatic arms, every joint prismatic in turn, against the expanded form.
+#[test]
+fn prismatic_arms_agree_with_the_expanded_form() {
+    for k in 1..=3 {
+        compare_all(&format!("arm_3_prismatic_{k}"), model(&eomgen::generators::arm_prismatic(3, k)), 2);
+    }
+}
+
+/// Slides of every kind the composite recursion accepts, against the expanded form: a
+/// cart along x in inertial components (two sites sliding with x) with a pendulum on
+/// it, a telescoping rod and a rigid body that is itself a sliding site and the pivot of
+/// the next rotation (three sites sliding with s), a slide along a skew axis whose
+/// coefficients change with time, a screw (the angle and the offset of one frame follow
+/// one coordinate), on a base that moves with time; forces at sliding points.
+const SLIDES: &str = r#"{
+    "name": "slides", "coordinates": ["x", "phi", "s", "psi", "u3"],
+    "parameters": {"mc": 2, "m1": 1.5, "m2": 0.7, "m3": 0.4, "m4": 0.9, "l": 0.6, "a": 0.2, "p": 0.05,
+                   "W": 0.7, "g": 9.81, "k": 3},
+    "frames": {
+        "K1": {"rotation": [["y", "phi"]]},
+        "K2": {"parent": "K1", "rotation": [["x", "psi"]]},
+        "K3": {"parent": "K2", "rotation": [["z", "u3"]]}
+    },
+    "gravity": ["0", "0", "-g"],
+    "potential": "1/2*k*s^2",
+    "points": {
+        "cart_top": {"offset": ["x", "1/10*sin(W*t)", "0"]},
+        "sleeve": {"from": "cart_top", "in": "K1", "offset": ["0", "0", "-(l + s)"]},
+        "skew": {"from": "slider", "in": "K2", "offset": ["3/5*s*(1 + t/4)", "4/5*s", "a"]}
+    },
+    "bodies": [
+        {"name": "cart", "mass": "mc", "position": ["x", "1/10*sin(W*t)", "-1/10"]},
+        {"name": "rod", "mass": "m1", "frame": "K1", "inertia": {"rod": {"length": "l", "axis": "z"}},
+         "position": {"from": "cart_top", "in": "K1", "offset": ["0", "0", "-l/2"]}},
+        {"name": "slider", "mass": "m2", "frame": "K2", "inertia": [["1/20", "1/100", "0"], ["1/100", "1/30", "1/70"], ["0", "1/70", "1/25"]],
+         "position": {"from": "sleeve", "in": "K1", "offset": ["a*s", "3/4*a*s", "0"]}},
+        {"name": "tip", "mass": "m3", "position": {"from": "skew", "in": "K2", "offset": ["0", "a", "0"]}},
+        {"name": "nut", "mass": "m4", "frame": "K3", "inertia": ["1/40", "1/50", "1/60"],
+         "position": {"from": "tip", "in": "K3", "offset": ["a", "0", "p*u3"]}}
+    ],
+    "forces": [
+        {"force": ["1", "0", "s_dot"], "point": "skew"},
+        {"force": ["0", "1/2", "0"], "point": {"from": "sleeve", "in": "K1", "offset": ["0", "0", "s"]}}
+    ]
+}"#;
+
+#[test]
+fn slides_agree_with_the_expanded_form() {
+    compare_all("slides", model(SLIDES), 4);
 }
 
 /// Random mechanisms (relative joints and placements, parent frames, moving bases,

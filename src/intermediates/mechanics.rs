@@ -32,13 +32,16 @@
 //!   rotation's axis (h_i = Σ_k ∂θ_k/∂q_i τ_k + Σ_s ∂c_s/∂q_i · F_s). General: any tree
 //!   of frames, any placements, angles and offsets functions of q and t.
 //! - M by composite rigid bodies (O(n²) named entries) where each rotation whose angle
-//!   depends on q turns everything placed from one site P_k rigidly and no offset
-//!   depends on q (serial arms, URDF robots, the spatial chain): the composite inertia
-//!   about P_k accumulated tip to base (a rotation and a Steiner shift per site), then
-//!   M_kl the moment of the unit motion k carried to rotation l, on l's axis.
-//! - Elsewhere (offsets that depend on q, e.g. positions in inertial components, or a
-//!   rotation that turns bodies about different points) M is the body-by-body sum
-//!   M = Σ m J_Sᵀ J_S + K J_Rᵀ Θ K J_R of the Jacobians above, O(n³) terms.
+//!   depends on q turns everything placed from one site P_k rigidly and each offset
+//!   that depends on q is a slide, affine in one coordinate with coefficients free of q
+//!   (serial arms, URDF robots, the spatial chain, prismatic joints): the composite
+//!   inertia about P_k accumulated tip to base (a rotation and a Steiner shift per
+//!   site), then M_kl the moment of the unit motion k carried to rotation l, on l's
+//!   axis, or its force on the axis of slide l.
+//! - Elsewhere (offsets that depend on q otherwise, e.g. l sin q in inertial
+//!   components, or a rotation that turns bodies about different points) M is the
+//!   body-by-body sum M = Σ m J_Sᵀ J_S + K J_Rᵀ Θ K J_R of the Jacobians above, O(n³)
+//!   terms.
 //!
 //! Potential and dissipation add ∂V_pot/∂q + ∂D/∂q̇ to h. No product of rotation
 //! matrices is expanded.

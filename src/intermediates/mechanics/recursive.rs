@@ -11,13 +11,17 @@
 //! the same forces through δr = Σ_s (δφ_{K_s} × d_s + A_s δc_s), δφ_K = Σ_k a_k δθ_k.
 //!
 //! M (composite rigid bodies, where each rotation θ_k that depends on q turns a
-//! subtree of the placements rigidly about one site P_k and no offset depends on q):
-//! the composite inertia (mass, first moment, inertia tensor about P_k) of everything
-//! placed from P_k, accumulated from the tips inwards with a rotation and a Steiner
-//! shift per site; the force and moment of a unit θ̈_k, f = e_k × h, n = I e_k,
-//! carried inwards to every rotation l above k (n += c × f per placement passed);
-//! Mp_kl = (n)_axis of l; M = Pᵀ Mp P with P_ki = ∂θ_k/∂q_i. O(n²) entries, where the
-//! body-by-body sum Σ m J_Sᵀ J_S + J_Rᵀ Θ J_R has O(n³) terms. Other models keep that sum.
+//! subtree of the placements rigidly about one site P_k and every offset that depends
+//! on q is affine in one coordinate, c_s = a q_i + c₀ with a free of q: a slide, the
+//! prismatic joint): the composite inertia (mass, first moment, inertia tensor about
+//! P_k) of everything placed from P_k, accumulated from the tips inwards with a
+//! rotation and a Steiner shift per site; the force and moment of a unit θ̈_k,
+//! f = e_k × h, n = I e_k, and of a unit q̈_i through the slide of s (everything placed
+//! from s, s included, about r_s), f = m a, n = h × a; both carried inwards to every
+//! rotation l above (n += c × f per placement passed), Mp = (n)_axis of l, and to every
+//! slide passed, Mp = a · f; M = Pᵀ Mp P with P_ki = ∂θ_k/∂q_i for a rotation and 1 for
+//! the coordinate of a slide. O(n²) entries, where the body-by-body sum
+//! Σ m J_Sᵀ J_S + J_Rᵀ Θ J_R has O(n³) terms. Other models keep that sum.
 
 use std::collections::HashMap;
 
@@ -457,16 +461,38 @@ impl Composites {
     }
 }
 
-/// The pivot of each rotation that depends on q: (P_k, whether P_k is a rigid body
-/// turned by θ_k itself), or `None` when some rotation does not turn a subtree rigidly
-/// about one site.
-#[allow(clippy::type_complexity)]
-fn pivots(e: &Engine, frames: &[FrameQ], t: &Tree) -> Option<HashMap<usize, (Option<usize>, bool)>> {
+/// What composite rigid bodies need of the structure: the pivot of each rotation that
+/// depends on q, and the sites whose offset slides along an axis.
+struct Joints {
+    /// Per node: (P_k, whether P_k is a rigid body turned by θ_k itself).
+    pivots: HashMap<usize, (Option<usize>, bool)>,
+    /// Per site that something massive is placed from: (i, a) where its offset slides,
+    /// c = a q_i + c₀ with a = ∂c/∂q_i free of q, in the offset's components (a
+    /// prismatic joint: everything placed from the site, the site included, moves by
+    /// A a δq_i).
+    slides: Vec<Option<(usize, V3)>>,
+}
+
+/// The [`Joints`], or `None` when some rotation does not turn a subtree rigidly about
+/// one site, or the offset of a site that something massive is placed from depends on
+/// more than one coordinate or not affinely on one.
+fn joints(e: &Engine, frames: &[FrameQ], t: &Tree) -> Option<Joints> {
     let s = &e.s;
     let n = t.sites.len();
-    for st in &t.sites {
-        if st.c.iter().any(|x| s.q.iter().any(|q| !cas::d(x, q).is_zero())) {
-            return None;
+    let mut slides = vec![None; n];
+    // A site that nothing massive is placed from does not enter M, whatever its offset.
+    for (i, st) in t.sites.iter().enumerate().filter(|(_, st)| st.massive) {
+        let cols: Vec<usize> = (0..s.dof()).filter(|&c| st.c.iter().any(|x| !cas::d(x, &s.q[c]).is_zero())).collect();
+        match cols[..] {
+            [] => {}
+            [col] => {
+                let a: V3 = st.c.clone().map(|x| cas::d(&x, &s.q[col]));
+                if a.iter().any(|x| s.q.iter().any(|q| !cas::d(x, q).is_zero())) {
+                    return None;
+                }
+                slides[i] = Some((col, a));
+            }
+            _ => return None,
         }
     }
     let desc = |mut node: usize, k: usize| loop {
@@ -545,25 +571,98 @@ fn pivots(e: &Engine, frames: &[FrameQ], t: &Tree) -> Option<HashMap<usize, (Opt
             }
         }
     }
-    Some(out)
+    Some(Joints { pivots: out, slides })
 }
 
-/// M by composite rigid bodies, or `None` where [`pivots`] finds no pivots.
+/// A unit motion of the composite recursion: θ̈_k = 1 of a node, or q̈_i = 1 through the
+/// slide of a site.
+#[derive(Clone, Copy)]
+enum Unit {
+    Turn(usize),
+    Slide(usize),
+}
+
+/// The force f and the moment n (about r_piv, in the components of node `cur`) of a unit
+/// motion carried inwards: to every rotation l from node `l` towards the origin that
+/// has a pivot (n += c × f per placement passed on the way to P_l; Mp = (n)_axis of l)
+/// and to every slide passed (Mp = a · f), then on to the slides above the last
+/// rotation (f alone). `skip`: the slide of the unit itself.
+#[allow(clippy::too_many_arguments)]
+fn carry(
+    e: &mut Engine,
+    t: &Tree,
+    j: &Joints,
+    label: &str,
+    (mut fv, mut nv): (V3, V3),
+    (mut cur, mut piv, mut l): (usize, Option<usize>, usize),
+    skip: Option<usize>,
+    out: &mut dyn FnMut(Unit, Atom),
+) {
+    while l != 0 {
+        if let Some(&(pl, _)) = j.pivots.get(&l) {
+            let ll = e.nodes[l].label.clone();
+            while piv != pl {
+                let st = piv.expect("nested pivots");
+                let node = t.sites[st].node;
+                let name = format!("{label}_{}", t.sites[st].name);
+                fv = e.rotate(&fv, cur, node, &format!("f{name}"), true);
+                nv = e.rotate(&nv, cur, node, &format!("n{name}"), true);
+                if let (Some((_, a)), false) = (&j.slides[st], skip == Some(st)) {
+                    out(Unit::Slide(st), dot(a, &fv));
+                }
+                let shifted = add3(&nv, &cross(&t.sites[st].c, &fv));
+                let sfx = e.fresh(&format!("n{name}"));
+                nv = e.bind3(shifted, &format!("n{name}{sfx}"));
+                cur = node;
+                piv = t.sites[st].parent;
+            }
+            fv = e.rotate(&fv, cur, l, &format!("f{label}_{ll}"), true);
+            nv = e.rotate(&nv, cur, l, &format!("n{label}_{ll}"), true);
+            cur = l;
+            out(Unit::Turn(l), nv[e.nodes[l].axis.index()].clone());
+        }
+        l = e.nodes[l].parent;
+    }
+    while let Some(st) = piv {
+        if let (Some((_, a)), false) = (&j.slides[st], skip == Some(st)) {
+            let node = t.sites[st].node;
+            fv = e.rotate(&fv, cur, node, &format!("f{label}_{}", t.sites[st].name), true);
+            cur = node;
+            out(Unit::Slide(st), dot(a, &fv));
+        }
+        piv = t.sites[st].parent;
+    }
+}
+
+/// M by composite rigid bodies, or `None` where [`joints`] finds no structure for them.
+///
+/// A slide of site s (offset c_s = a q_i + c₀): the composite of everything placed from
+/// s, s included, about r_s (mass m, first moment h) answers q̈_i = 1 with f = m a and
+/// n = h × a; Mp = a · f for itself, and f, n carried inwards like a rotation's. A
+/// rotation's f, n are projected on every slide they pass (the slide moves all of the
+/// rotation's subtree).
 pub(super) fn mass_matrix(e: &mut Engine, frames: &[FrameQ], t: &Tree) -> Option<Matrix> {
-    let pivots = pivots(e, frames, t)?;
+    let j = joints(e, frames, t)?;
     let s = e.s.clone();
     let f = s.dof();
-    let pcol: Vec<Vec<(usize, Atom)>> = e
+    let turn_cols: Vec<Vec<(usize, Atom)>> = e
         .nodes
         .iter()
         .map(|nd| (0..f).filter_map(|c| Some((c, cas::d(&nd.theta, &s.q[c]))).filter(|(_, d)| !d.is_zero())).collect())
         .collect();
+    let slide_cols: Vec<Vec<(usize, Atom)>> =
+        j.slides.iter().map(|x| x.iter().map(|(c, _)| (*c, Atom::num(1))).collect()).collect();
+    let pcol = |u: Unit| match u {
+        Unit::Turn(k) => &turn_cols[k],
+        Unit::Slide(st) => &slide_cols[st],
+    };
     let mut mm: Vec<Vec<Vec<Atom>>> = vec![vec![Vec::new(); f]; f];
-    let mut add = |k: usize, l: usize, v: &Atom| {
-        for (i, pk) in &pcol[k] {
-            for (j, pl) in &pcol[l] {
-                let x = pk * pl * v;
-                if k != l {
+    // Mp_kl, l = k or l an ancestor of k, into M = Pᵀ Mp P (both halves for l ≠ k).
+    let mut add = |pk: &[(usize, Atom)], pl: &[(usize, Atom)], v: &Atom, same: bool| {
+        for (i, xk) in pk {
+            for (j, xl) in pl {
+                let x = xk * xl * v;
+                if !same {
                     mm[*j][*i].push(x.clone());
                 }
                 mm[*i][*j].push(x);
@@ -572,7 +671,7 @@ pub(super) fn mass_matrix(e: &mut Engine, frames: &[FrameQ], t: &Tree) -> Option
     };
     let mut comps = Composites { full: HashMap::new(), below: HashMap::new() };
     for k in 1..e.nodes.len() {
-        let Some(&(p, own)) = pivots.get(&k) else { continue };
+        let Some(&(p, own)) = j.pivots.get(&k) else { continue };
         let mut parts: Vec<Comp> = comps.below(e, frames, t, p).into_iter().collect();
         if own {
             parts.extend(Composites::own(e, frames, t, p.expect("a turned body"), true));
@@ -582,32 +681,22 @@ pub(super) fn mass_matrix(e: &mut Engine, frames: &[FrameQ], t: &Tree) -> Option
         let c = comp_turn(e, &c, k, &format!("P{label}"));
         let ax = e.nodes[k].axis.index();
         let unit: V3 = std::array::from_fn(|i| Atom::num(i64::from(i == ax)));
-        let (mut fv, mut nv) = (cross(&unit, &c.h), std::array::from_fn(|i| c.i[i][ax].clone()));
-        add(k, k, &nv[ax]);
-        let (mut cur, mut piv) = (k, p);
-        let mut l = e.nodes[k].parent;
-        while l != 0 {
-            if let Some(&(pl, _)) = pivots.get(&l) {
-                let ll = e.nodes[l].label.clone();
-                while piv != pl {
-                    let st = piv.expect("nested pivots");
-                    let node = t.sites[st].node;
-                    let name = format!("{label}_{}", t.sites[st].name);
-                    fv = e.rotate(&fv, cur, node, &format!("f{name}"), true);
-                    nv = e.rotate(&nv, cur, node, &format!("n{name}"), true);
-                    let shifted = add3(&nv, &cross(&t.sites[st].c, &fv));
-                    let sfx = e.fresh(&format!("n{name}"));
-                    nv = e.bind3(shifted, &format!("n{name}{sfx}"));
-                    cur = node;
-                    piv = t.sites[st].parent;
-                }
-                fv = e.rotate(&fv, cur, l, &format!("f{label}_{ll}"), true);
-                nv = e.rotate(&nv, cur, l, &format!("n{label}_{ll}"), true);
-                cur = l;
-                add(k, l, &nv[e.nodes[l].axis.index()]);
-            }
-            l = e.nodes[l].parent;
-        }
+        let (fv, nv) = (cross(&unit, &c.h), std::array::from_fn(|i| c.i[i][ax].clone()));
+        add(&turn_cols[k], &turn_cols[k], &nv[ax], true);
+        let parent = e.nodes[k].parent;
+        carry(e, t, &j, &label, (fv, nv), (k, p, parent), None, &mut |u, v| add(&turn_cols[k], pcol(u), &v, false));
+    }
+    for st in 0..t.sites.len() {
+        let Some((_, a)) = &j.slides[st] else { continue };
+        let Some(c) = comps.full(e, frames, t, st) else { continue };
+        let (node, label) = (t.sites[st].node, t.sites[st].name.clone());
+        let h = e.rotate(&c.h, c.node, node, &format!("h{label}"), true);
+        let fv = e.bind3(scale3(a, &c.m), &format!("f{label}"));
+        let nv = e.bind3(cross(&h, a), &format!("n{label}"));
+        add(&slide_cols[st], &slide_cols[st], &dot(a, &fv), true);
+        carry(e, t, &j, &label, (fv, nv), (node, Some(st), node), Some(st), &mut |u, v| {
+            add(&slide_cols[st], pcol(u), &v, false)
+        });
     }
     Some(mm.into_iter().map(|row| row.into_iter().map(|x| cas::expand(&cas::sum(x))).collect()).collect())
 }
