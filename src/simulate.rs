@@ -367,21 +367,22 @@ impl Simulator {
         }
         let mut out = self.out.borrow_mut();
         self.rhs.eval(&slots, &mut out);
-        let m = DMatrix::from_row_slice(fv, fv, &out[..fv * fv]);
+        let m = || DMatrix::from_row_slice(fv, fv, &out[..fv * fv]);
         let h = &out[fv * fv..fv * fv + fv];
         let (qr, q) = match self.constrained {
             None => (&out[fv * fv + fv..fv * fv + 2 * fv], &out[fv * fv + fv..fv * fv + 2 * fv]),
             Some(_) => (&out[fv * fv + fv..fv * fv + 2 * fv], &out[fv * fv + 2 * fv..fv * fv + 2 * fv + f]),
         };
         let rhs = DVector::from_fn(fv, |i, _| qr[i] - h[i]);
-        let qdd = match m.clone().cholesky() {
+        let qdd = match m().cholesky() {
             Some(c) => c.solve(&rhs),
-            None => m.lu().solve(&rhs).unwrap_or_else(|| DVector::from_element(fv, f64::NAN)),
+            None => m().lu().solve(&rhs).unwrap_or_else(|| DVector::from_element(fv, f64::NAN)),
         };
-        let qd: Vec<f64> = (0..f).map(|i| slots[self.layout.qd(i)]).collect();
-        dz[..f].copy_from_slice(&qd);
+        for i in 0..f {
+            dz[i] = slots[self.layout.qd(i)];
+        }
         dz[f..f + fv].copy_from_slice(qdd.as_slice());
-        dz[f + fv] = (0..f).map(|i| q[i] * qd[i]).sum();
+        dz[f + fv] = (0..f).map(|i| q[i] * dz[i]).sum();
         dz[f + fv + 1] = out[out.len() - 1];
     }
 
