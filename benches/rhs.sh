@@ -28,7 +28,7 @@ target=$(realpath -m "${CARGO_TARGET_DIR:-target}")
 bin=$target/release/eomgen
 # The scratch crate and its builds live inside the one target directory.
 out=$target/rhs_bench
-lock=/tmp/eomgen-symbolica.lock
+lock=${EOMGEN_LOCK:-/tmp/eomgen-symbolica.lock}
 mkdir -p "$out/src"
 stats() { sort -n | awk '{a[NR]=$1} END {printf "min %.3f s, median %.3f s (%d runs)", a[1], (NR%2 ? a[(NR+1)/2] : (a[NR/2]+a[NR/2+1])/2), NR}'; }
 case "$model" in

@@ -119,6 +119,8 @@ pub struct Trajectory {
     pub forces: Vec<Vec<f64>>,
     /// Of a constrained model: how well the constraints held.
     pub constraints: Option<ConstraintReport>,
+    /// The instruction counts of the compiled right-hand side and energies.
+    pub instructions: (usize, usize),
 }
 
 /// How well the constraints held along a constrained simulation.
@@ -530,6 +532,7 @@ pub fn run(d: &Derivation, o: &Options, progress: &mut dyn FnMut(f64)) -> Result
         force_names: Vec::new(),
         forces: Vec::new(),
         constraints: None,
+        instructions: sim.sizes(),
     };
     let push = |traj: &mut Trajectory, t: f64, z: &[f64]| -> Result<(), Error> {
         if z.iter().any(|x| !x.is_finite()) {

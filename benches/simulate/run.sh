@@ -16,13 +16,13 @@ runs=${2:-5}
 target=$(realpath -m "${CARGO_TARGET_DIR:-target}")
 bin=$target/release/eomgen
 out=$target/simulate_bench
-lock=/tmp/eomgen-symbolica.lock
+lock=${EOMGEN_LOCK:-/tmp/eomgen-symbolica.lock}
 mkdir -p "$out"
 initial='{"shoulder_lift_joint": -1.0, "elbow_joint": 0.5}'
 flock "$lock" "$bin" import urdf "$urdf" -o "$out/robot.json" 2>/dev/null
 : > "$out/times"
 for _ in $(seq "$runs"); do
-    flock "$lock" bash -c 't0=$(date +%s.%N); "$0" simulate "$1" -o "$2" --t-end 10 --rtol 1e-8 --atol 1e-10 --initial "$3" 2> "$4"; t1=$(date +%s.%N); echo "$t1 - $t0" | bc' \
+    flock "$lock" bash -c 't0=$(date +%s.%N); "$0" simulate "$1" -o "$2" --t-end 10 --rtol 1e-8 --atol 1e-10 --initial "$3" > /dev/null 2> "$4"; t1=$(date +%s.%N); echo "$t1 - $t0" | bc' \
         "$bin" "$out/robot.json" "$out/robot.csv" "$initial" "$out/simulate.log" >> "$out/times"
 done
 sort -n "$out/times" | awk '{a[NR]=$1} END {printf "eomgen simulate, 10 s, whole process (derive + integrate): min %.3f s, median %.3f s (%d runs)\n", a[1], (NR%2 ? a[(NR+1)/2] : (a[NR/2]+a[NR/2+1])/2), NR}'

@@ -110,8 +110,9 @@ pub fn run(args: &Args) -> ExitCode {
     let seconds = integration.elapsed().as_secs_f64();
     eprint!("{}", traj.report());
     eprintln!(
-        "integration: {seconds:.3} s, {:.3} µs per rhs evaluation (compiled evaluator, outputs included)",
-        1e6 * seconds / f64::from(traj.steps.2.max(1))
+        "integration: {seconds:.3} s, {:.3} µs per rhs evaluation (compiled evaluator of {} instructions, outputs included)",
+        1e6 * seconds / f64::from(traj.steps.2.max(1)),
+        traj.instructions.0
     );
     match output::write(&args.output, &traj.csv(), &args.model) {
         Ok(Written::Changed) => eprintln!("wrote `{}`", args.output.display()),
