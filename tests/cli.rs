@@ -436,3 +436,59 @@ fn import_urdf_then_derive_rust() {
     );
     assert!(!dir.join("bad.json").exists());
 }
+
+#[test]
+fn param_overrides_equal_the_edited_model_file() {
+    let d = temp_dir("params");
+    let edited = std::fs::read_to_string(example("spring_mass_damper"))
+        .unwrap()
+        .replace("\"k\": 800.0", "\"k\": 250")
+        .replace("\"c\": 4.0", "\"c\": 2.5");
+    let edited_path = d.join("smd_edited.json");
+    std::fs::write(&edited_path, edited).unwrap();
+    let (a, b, c) = (d.join("a.json"), d.join("b.json"), d.join("c.json"));
+    derive_json("spring_mass_damper", &a, &["--param", "k=250", "--param", "c=k/100", "--frf", "1:10:5"]);
+    let o = eomgen(&["derive", edited_path.to_str().unwrap(), "-o", b.to_str().unwrap(), "--frf", "1:10:5"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(std::fs::read_to_string(&a).unwrap(), std::fs::read_to_string(&b).unwrap());
+    let file = d.join("p.json");
+    std::fs::write(&file, r#"{"k": 250, "c": 9}"#).unwrap();
+    let csv = |model: &str, out: &Path, extra: &[&str]| {
+        let mut args =
+            vec!["simulate", model, "-o", out.to_str().unwrap(), "--t-end", "0.5", "--initial", r#"{"x": 0.1}"#];
+        args.extend_from_slice(extra);
+        let o = eomgen(&args);
+        assert!(o.status.success(), "{}", stderr(&o));
+        std::fs::read_to_string(out).unwrap()
+    };
+    let sa = csv(&example("spring_mass_damper"), &c, &["--params", file.to_str().unwrap(), "--param", "c=2.5"]);
+    let sb = csv(edited_path.to_str().unwrap(), &d.join("d.csv"), &[]);
+    assert_eq!(sa, sb);
+    let j: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&a).unwrap()).unwrap();
+    assert_eq!(j["parameters"], serde_json::json!({"m": 2.0, "k": 250.0, "c": 2.5}));
+}
+
+#[test]
+fn bad_param_flags_exit_1_with_the_parameters_listed() {
+    let d = temp_dir("bad-params");
+    let out = d.join("out.json");
+    let run = |extra: &[&str]| {
+        let ex = example("spring_mass_damper");
+        let mut args = vec!["derive", &ex, "-o", out.to_str().unwrap()];
+        args.extend_from_slice(extra);
+        eomgen(&args)
+    };
+    let o = run(&["--param", "x=1"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert_eq!(
+        stderr(&o),
+        "error: --param: `x` is not a parameter of model `spring_mass_damper` (it is a coordinate)\n  hint: the parameters are `m`, `k`, `c`\n"
+    );
+    let o = run(&["--param", "k=1:2:3"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("a range START:STOP:N is for `eomgen sweep`"), "{}", stderr(&o));
+    let o = run(&["--params", "no/such.json"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).starts_with("error: --params `no/such.json`: cannot read it"), "{}", stderr(&o));
+    assert!(!out.exists(), "no output after a failure");
+}

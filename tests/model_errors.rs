@@ -65,8 +65,8 @@ bad!(
 
 bad!(
     wrong_types,
-    r#"{"name": "a", "coordinates": ["x"], "parameters": {"m": "1"}, "bodies": [{"name": "b", "mass": 1, "position": ["x", "0", "0"]}]}"#,
-    "`<input>` is not a valid eomgen/1 model (2 problems):\n- `parameters.m`: expected a number, found a string\n- `bodies[0].mass`: expected an expression (a JSON string), found a number\n   hint: write expressions as JSON strings, e.g. \"0.5\""
+    r#"{"name": "a", "coordinates": ["x"], "parameters": {"m": true}, "bodies": [{"name": "b", "mass": 1, "position": ["x", "0", "0"]}]}"#,
+    "`<input>` is not a valid eomgen/1 model (2 problems):\n- `parameters.m`: expected a number or an expression string, found a boolean\n   hint: write a number, e.g. 9.81, or an expression of `pi` and earlier parameters, e.g. \"pi/10\"\n- `bodies[0].mass`: expected an expression (a JSON string), found a number\n   hint: write expressions as JSON strings, e.g. \"0.5\""
 );
 
 bad!(

@@ -91,6 +91,8 @@ pub struct Args {
     /// Also write SVG plots into this directory: poles.svg, modes.svg, and bode.svg with `--frf`.
     #[arg(long, value_name = "DIR")]
     plots: Option<PathBuf>,
+    #[command(flatten)]
+    params: super::params::Args,
 }
 
 /// Runs the derivation and writes the output.
@@ -114,7 +116,7 @@ pub fn run(args: &Args) -> ExitCode {
         None => model::load(&args.model),
         Some(p) => model::load_with_point(&args.model, p),
     };
-    let m = match loaded {
+    let m = match loaded.map_err(|e| e.to_string()).and_then(|m| args.params.apply(m)) {
         Ok(m) => m,
         Err(e) => return super::fail(&e),
     };

@@ -5,6 +5,7 @@ mod check;
 mod derive;
 mod import;
 mod output;
+mod params;
 mod simulate;
 
 use std::process::ExitCode;

@@ -39,6 +39,8 @@ pub struct Args {
     /// Also draw the coordinates against time into this SVG file.
     #[arg(long, value_name = "SVG")]
     plot: Option<PathBuf>,
+    #[command(flatten)]
+    params: super::params::Args,
 }
 
 fn positive(name: &str, x: f64) -> Result<(), String> {
@@ -57,7 +59,7 @@ pub fn run(args: &Args) -> ExitCode {
             return ExitCode::from(2);
         }
     }
-    let m = match model::load(&args.model) {
+    let m = match model::load(&args.model).map_err(|e| e.to_string()).and_then(|m| args.params.apply(m)) {
         Ok(m) => m,
         Err(e) => return super::fail(&e),
     };

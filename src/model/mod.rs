@@ -8,6 +8,7 @@
 mod build;
 pub mod inertia;
 pub mod json;
+pub mod parameters;
 pub mod placement;
 pub mod problem;
 pub mod read;
@@ -34,8 +35,12 @@ pub struct Model {
     pub time: String,
     /// Generalized coordinates q₁…q_f.
     pub coordinates: Vec<String>,
-    /// Parameters with their default values, in file order.
+    /// Parameters with their values, in file order: the defaults, or the values set
+    /// by [`Model::with_overrides`].
     pub parameters: Vec<(String, f64)>,
+    /// Each parameter's default as written (a number or an expression of `pi` and
+    /// earlier parameters), in the order of `parameters`.
+    pub parameter_defaults: Vec<parameters::Value>,
     /// External inputs u.
     pub inputs: Vec<String>,
     /// Body-fixed frames, parents before children.

@@ -64,7 +64,7 @@ impl Builder {
         let description = f.get("description").and_then(|d| self.r.string(d, "description")).unwrap_or("").to_string();
         self.declare_time(&f);
         let coordinates = self.coordinates(&f);
-        let parameters = self.parameters(&f);
+        let (parameters, parameter_defaults) = self.parameters(&f);
         let inputs = self.names(&f, "inputs", Kind::Input);
         self.definitions(&f);
         let frames = self.frames(&f);
@@ -91,6 +91,7 @@ impl Builder {
             time: self.time.clone(),
             coordinates,
             parameters,
+            parameter_defaults,
             inputs,
             frames,
             points,
@@ -186,17 +187,65 @@ impl Builder {
         qs
     }
 
-    pub(super) fn parameters(&mut self, f: &Fields) -> Vec<(String, f64)> {
-        let Some(members) = f.get("parameters").and_then(|j| self.r.table(j, "parameters")) else { return vec![] };
-        let mut out = Vec::new();
+    /// `parameters`: each default a number, or an expression of `pi` and the parameters
+    /// before it (evaluated here, in order).
+    pub(super) fn parameters(&mut self, f: &Fields) -> (Vec<(String, f64)>, Vec<parameters::Value>) {
+        let Some(members) = f.get("parameters").and_then(|j| self.r.table(j, "parameters")) else {
+            return (vec![], vec![]);
+        };
+        let (mut values, mut defaults) = (Vec::new(), Vec::new());
         for (name, v) in members {
             let path = field_path("parameters", name);
             self.declare(name, Kind::Parameter, &path);
-            if let Some(x) = self.r.number(v, &path) {
-                out.push((name.clone(), x));
+            let default = match v {
+                Json::Number(x) => Some(parameters::Value::Number(*x)),
+                Json::String(_) => self.r.expr(v, &path).map(parameters::Value::Expr),
+                _ => {
+                    let what = v.type_name();
+                    self.r.push(
+                        Problem::new(&path, format!("expected a number or an expression string, found {what}"))
+                            .hint("write a number, e.g. 9.81, or an expression of `pi` and earlier parameters, e.g. \"pi/10\""),
+                    );
+                    None
+                }
+            };
+            let Some(default) = default else { continue };
+            let value = match &default {
+                parameters::Value::Number(x) => Some(*x),
+                parameters::Value::Expr(e) => self.parameter_value(e, &path, &values),
+            };
+            if let Some(x) = value {
+                values.push((name.clone(), x));
+                defaults.push(default);
             }
         }
-        out
+        (values, defaults)
+    }
+
+    /// The value of a default expression, with the earlier parameters' values.
+    fn parameter_value(&mut self, e: &Expr, path: &str, earlier: &[(String, f64)]) -> Option<f64> {
+        let names: Vec<&str> = earlier.iter().map(|(n, _)| n.as_str()).collect();
+        let mut ok = true;
+        for s in crate::parser::symbols(e) {
+            if !names.contains(&s.as_str()) {
+                let hint = if names.is_empty() {
+                    "a default may use numbers, `pi` and the parameters declared before it (none here)".to_string()
+                } else {
+                    format!("a default may use numbers, `pi` and the parameters declared before it: {}", list(&names))
+                };
+                self.r.push(Problem::new(path, format!("`{s}` is not an earlier parameter")).hint(hint));
+                ok = false;
+            }
+        }
+        let v = e.eval(&|s| earlier.iter().find(|(n, _)| n == s).map(|(_, x)| *x)).ok().filter(|_| ok)?;
+        if !v.is_finite() {
+            self.r.push(
+                Problem::new(path, format!("`{e}` has no finite value"))
+                    .hint("write the default so that it has a finite value"),
+            );
+            return None;
+        }
+        Some(v)
     }
 
     pub(super) fn definitions(&mut self, f: &Fields) {
