@@ -39,6 +39,7 @@ pub mod linearize;
 pub mod model;
 pub mod simulate;
 pub mod state_space;
+pub mod sweep;
 
 // Internals: public for the tests, benches and examples of this repository only; not
 // part of the API and not documented.

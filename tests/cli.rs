@@ -492,3 +492,47 @@ fn bad_param_flags_exit_1_with_the_parameters_listed() {
     assert!(stderr(&o).starts_with("error: --params `no/such.json`: cannot read it"), "{}", stderr(&o));
     assert!(!out.exists(), "no output after a failure");
 }
+
+#[test]
+fn sweep_writes_json_and_csv_and_rejects_bad_ranges() {
+    let d = temp_dir("sweep");
+    let (json, csv) = (d.join("s.json"), d.join("s.csv"));
+    let run = |extra: &[&str]| {
+        let ex = example("ziegler_pendulum");
+        let mut args = vec!["sweep", &ex, "-o", json.to_str().unwrap()];
+        args.extend_from_slice(extra);
+        eomgen(&args)
+    };
+    let o = run(&["--param", "P=0:30:31", "--param", "m=1", "--csv", csv.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("flutter: P = 20.0000000000\n"), "{}", stderr(&o));
+    let j: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    assert_eq!(j["parameter"], "P");
+    assert_eq!(j["values"].as_array().unwrap().len(), 31);
+    assert_eq!(j["poles"][0].as_array().unwrap().len(), 4);
+    assert_eq!(j["branches"].as_array().unwrap().len(), 4);
+    assert_eq!(j["boundaries"][0]["kind"], "flutter");
+    assert_eq!(j["boundaries"][0]["unstable"], "above");
+    let text = std::fs::read_to_string(&csv).unwrap();
+    assert!(text.starts_with("P,stable,re_1,im_1,re_2,im_2,re_3,im_3,re_4,im_4\n0e0,1,"), "{text}");
+    assert_eq!(text.lines().count(), 32);
+    let first = std::fs::read(&json).unwrap();
+    assert!(run(&["--param", "P=0:30:31", "--param", "m=1"]).status.success());
+    assert_eq!(std::fs::read(&json).unwrap(), first, "deterministic");
+    std::fs::remove_file(&json).unwrap();
+    for (args, code, message) in [
+        (&["--param", "P=0:30"][..], 2, "error: --param `P=0:30` is not a sweep range"),
+        (&["--param", "m=1"], 2, "error: no parameter to sweep"),
+        (&["--param", "P=0:1:3", "--param", "k=0:1:3"], 2, "error: more than one range (P, k)"),
+        (&["--param", "q=0:1:3"], 1, "error: --param: `q` is not a parameter of model `ziegler_pendulum`"),
+        (&["--param", "P=0:1:3", "--param", "P=2"], 1, "error: `P` is swept and also given a value"),
+    ] {
+        let o = run(args);
+        assert_eq!(o.status.code(), Some(code), "{args:?}: {}", stderr(&o));
+        assert!(stderr(&o).starts_with(message), "{args:?}: {}", stderr(&o));
+        assert!(!json.exists(), "no output after a failure");
+    }
+    let o = eomgen(&["sweep", &example("spherical_pendulum_lt"), "-o", json.to_str().unwrap(), "--param", "g=1:2:3"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).starts_with("error: a sweep needs a linear model"), "{}", stderr(&o));
+}

@@ -7,6 +7,7 @@ mod import;
 mod output;
 mod params;
 mod simulate;
+mod sweep;
 
 use std::process::ExitCode;
 
@@ -30,6 +31,8 @@ enum Command {
     Import(import::Args),
     /// Integrate the nonlinear equations of motion and write the trajectory as CSV with `-o`.
     Simulate(simulate::Args),
+    /// Sweep a parameter: poles, branches and stability boundaries of the linear model along a range; write them with `-o`.
+    Sweep(sweep::Args),
 }
 
 /// Parses the command line and runs the subcommand.
@@ -54,6 +57,7 @@ pub fn run() -> ExitCode {
         Command::Derive(a) => derive::run(&a),
         Command::Import(a) => import::run(&a),
         Command::Simulate(a) => simulate::run(&a),
+        Command::Sweep(a) => sweep::run(&a),
     }
 }
 

@@ -9,7 +9,7 @@ use crate::Derivation;
 
 mod sections;
 pub mod syntax;
-pub use sections::{frequency_response, rows};
+pub use sections::{frequency_response, rows, sweep};
 
 /// An expression as a JSON string in the model syntax.
 pub fn expr(e: &Expr) -> Value {

@@ -166,3 +166,37 @@ pub fn constraints(c: &ConstraintsDoc, r: &Reduced, doc: &Doc) -> Value {
         },
     })
 }
+
+/// The document of `eomgen sweep` (MODEL_FORMAT "Sweep output").
+pub fn sweep(s: &crate::sweep::Sweep, model: &str) -> Value {
+    let pole = |p: &crate::state_space::numeric::Pole| json!([number(p.re), number(p.im)]);
+    let side = |above: bool| if above { "above" } else { "below" };
+    let boundaries: Vec<Value> = s
+        .boundaries
+        .iter()
+        .map(|b| {
+            let mut v = json!({"value": number(b.value), "kind": b.kind.name(), "pole": pole(&b.pole)});
+            let key = if b.kind == crate::sweep::Kind::CriticalDamping { "real" } else { "unstable" };
+            v[key] = json!(side(b.above));
+            v
+        })
+        .collect();
+    let params: serde_json::Map<String, Value> = s.parameters.iter().map(|(n, x)| (n.clone(), number(*x))).collect();
+    let mut doc = json!({
+        "format": "eomgen/1",
+        "model": model,
+        "parameter": s.parameter,
+        "values": s.values.iter().map(|x| number(*x)).collect::<Vec<_>>(),
+        "parameters": params,
+        "poles": s.poles.iter().map(|ps| ps.iter().map(pole).collect::<Vec<_>>()).collect::<Vec<_>>(),
+        "branches": s.branches.iter().map(|b| b.iter().map(pole).collect::<Vec<_>>()).collect::<Vec<_>>(),
+        "boundaries": boundaries,
+        "stable": s.stable,
+        "natural_frequencies_hz": s.pairs.iter().map(|ps| ps.iter().map(|p| number(p.frequency_hz)).collect::<Vec<_>>()).collect::<Vec<_>>(),
+        "damping_ratios": s.pairs.iter().map(|ps| ps.iter().map(|p| number(p.damping_ratio)).collect::<Vec<_>>()).collect::<Vec<_>>(),
+    });
+    if !s.warnings.is_empty() {
+        doc["warnings"] = json!(s.warnings);
+    }
+    doc
+}
