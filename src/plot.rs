@@ -11,14 +11,14 @@ use plotters::prelude::*;
 use crate::frf::Frf;
 use crate::Derivation;
 
-type Res<T> = Result<T, String>;
+pub(crate) type Res<T> = Result<T, String>;
 
-fn err(e: impl std::fmt::Display) -> String {
+pub(crate) fn err(e: impl std::fmt::Display) -> String {
     format!("cannot draw: {e}")
 }
 
 /// A colour per curve.
-fn colour(i: usize) -> RGBColor {
+pub(crate) fn colour(i: usize) -> RGBColor {
     const C: [RGBColor; 8] = [
         RGBColor(31, 119, 180),
         RGBColor(214, 39, 40),
@@ -33,7 +33,7 @@ fn colour(i: usize) -> RGBColor {
 }
 
 /// (min, max) of finite values, widened a little (and around a single value).
-fn range(xs: impl Iterator<Item = f64>) -> (f64, f64) {
+pub(crate) fn range(xs: impl Iterator<Item = f64>) -> (f64, f64) {
     let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
     for x in xs.filter(|x| x.is_finite()) {
         lo = lo.min(x);
@@ -46,7 +46,11 @@ fn range(xs: impl Iterator<Item = f64>) -> (f64, f64) {
     (lo - pad, hi + pad)
 }
 
-fn svg(width: u32, height: u32, draw: impl FnOnce(&DrawingArea<SVGBackend, Shift>) -> Res<()>) -> Res<String> {
+pub(crate) fn svg(
+    width: u32,
+    height: u32,
+    draw: impl FnOnce(&DrawingArea<SVGBackend, Shift>) -> Res<()>,
+) -> Res<String> {
     let mut s = String::new();
     {
         let root = SVGBackend::with_string(&mut s, (width, height)).into_drawing_area();
@@ -228,7 +232,7 @@ pub fn time_svg(t: &[f64], names: &[String], columns: &[Vec<f64>], title: &str) 
     })
 }
 
-fn write(dir: &Path, name: &str, text: &str) -> Res<()> {
+pub(crate) fn write(dir: &Path, name: &str, text: &str) -> Res<()> {
     let path = dir.join(name);
     crate::write::if_changed(&path, text)
         .map(|_| ())

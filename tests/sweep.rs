@@ -289,3 +289,60 @@ fn parameters_that_follow_the_swept_one_and_fixed_ones() {
     }
     assert_eq!(json["parameters"]["P"], 7.5);
 }
+
+fn svg_texts(svg: &str) -> Vec<String> {
+    let doc = roxmltree::Document::parse(svg).unwrap_or_else(|e| panic!("not well-formed XML: {e}"));
+    assert_eq!(doc.root_element().tag_name().name(), "svg");
+    let polyline = doc
+        .descendants()
+        .filter(|n| n.has_tag_name("polyline"))
+        .map(|n| n.attribute("points").unwrap_or("").split_whitespace().count())
+        .max()
+        .unwrap_or(0);
+    assert!(polyline >= 20, "a data curve: {polyline} points");
+    doc.descendants().filter(|n| n.has_tag_name("text")).map(|n| n.text().unwrap_or("").trim().to_string()).collect()
+}
+
+#[test]
+fn pictures_svg_and_pgfplots() {
+    let s = run(&example("ziegler_pendulum"), "P=0:30:61");
+    let poles = sweep::plot::poles_svg(&s, "ziegler").unwrap();
+    let t = svg_texts(&poles);
+    for l in ["Re λ / (1/s)", "Im λ / (rad/s)", "parameter P", "stable (no pole with Re λ > 0)", "flutter 20.000000"]
+    {
+        assert!(t.iter().any(|x| x.contains(l)), "no `{l}` in {t:?}");
+    }
+    assert_eq!(sweep::plot::stable_ranges(&s).len(), 1);
+    assert!((sweep::plot::stable_ranges(&s)[0].1 - 20.0).abs() < 1e-9, "shaded up to the boundary");
+    let locus = sweep::plot::root_locus_svg(&s, "ziegler").unwrap();
+    assert!(svg_texts(&locus).iter().any(|x| x.contains("P = 30")));
+    let rotor = run(&rotor(), "Omega=0:1000:51");
+    let campbell = sweep::plot::campbell_svg(&rotor, "rotor", true).unwrap();
+    let t = svg_texts(&campbell);
+    for l in ["natural frequency |λ|/2π / Hz", "f = 1·Omega/2π", "parameter Omega"] {
+        assert!(t.iter().any(|x| x.contains(l)), "no `{l}` in {t:?}");
+    }
+    assert_eq!(sweep::plot::campbell_svg(&rotor, "rotor", true).unwrap(), campbell, "deterministic");
+    let tex = sweep::plot::latex_document(&s, "ziegler_pendulum", false);
+    assert_eq!(tex.matches("\\begin{axis}").count(), 4);
+    assert!(tex.contains("\\texttt{flutter} at 20.0000000000"), "the boundary in the caption");
+    let campbell_tex = sweep::plot::latex_figures(&rotor, true);
+    assert!(campbell_tex.contains("{1*x/(2*pi)}") && !campbell_tex.contains("documentclass"));
+    let ok = std::process::Command::new("pdflatex").arg("--version").output().is_ok_and(|o| o.status.success());
+    assert!(ok || std::env::var_os("CI").is_none(), "pdflatex is required on CI");
+    if !ok {
+        eprintln!("note: pdflatex not found; the pgfplots compile check is skipped");
+        return;
+    }
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("sweep_latex");
+    std::fs::create_dir_all(&dir).unwrap();
+    for (name, text) in [("ziegler", tex), ("rotor", sweep::plot::latex_document(&rotor, "rotor", true))] {
+        std::fs::write(dir.join(format!("{name}.tex")), &text).unwrap();
+        let out = std::process::Command::new("pdflatex")
+            .args(["-interaction=nonstopmode", "-halt-on-error", &format!("{name}.tex")])
+            .current_dir(&dir)
+            .output()
+            .unwrap();
+        assert!(out.status.success(), "pdflatex failed:\n{}", String::from_utf8_lossy(&out.stdout));
+    }
+}

@@ -18,6 +18,7 @@
 
 pub mod boundary;
 pub mod output;
+pub mod plot;
 pub mod track;
 
 use nalgebra::DMatrix;
