@@ -19,6 +19,7 @@ use crate::evaluator::{Evaluator, Layout};
 use crate::expr::Expr;
 use crate::model::Model;
 use crate::Derivation;
+use ode_solvers::dop_shared::OutputType;
 
 pub use crate::evaluator::{CompileError, Program, Source};
 
@@ -495,6 +496,38 @@ impl ode_solvers::System<f64, ode_solvers::DVector<f64>> for Ode<'_> {
     }
 }
 
+/// Dormand–Prince 5(4) over `span` from `y` with the tolerances of `o`, dense output at
+/// `o.dt_out`, steps at most `h_max`, the initial step chosen by the integrator.
+fn dopri5<'a>(
+    ode: Ode<'a>,
+    span: (f64, f64),
+    y: Vec<f64>,
+    o: &Options,
+    h_max: f64,
+    output: OutputType,
+) -> ode_solvers::Dopri5<f64, ode_solvers::DVector<f64>, Ode<'a>> {
+    let y = ode_solvers::DVector::from_vec(y);
+    let (rtol, atol) = (o.rtol, o.atol);
+    ode_solvers::Dopri5::from_param(
+        ode,
+        span.0,
+        span.1,
+        o.dt_out,
+        y,
+        rtol,
+        atol,
+        0.9,
+        0.04,
+        0.2,
+        10.0,
+        h_max,
+        0.0,
+        u32::MAX,
+        u32::MAX,
+        output,
+    )
+}
+
 /// Integrates from t = 0 to `t_end`; `progress` hears the time reached after each step.
 ///
 /// A constrained model is integrated in [q, q̇_i] from one output time to the next;
@@ -560,24 +593,7 @@ pub fn run(d: &Derivation, o: &Options, progress: &mut dyn FnMut(f64)) -> Result
         let ode = Ode { sim: &sim, progress: RefCell::new(progress) };
         // Integrate half an output step further, so that floating-point drift of the
         // dense output times never drops the last one.
-        let mut solver = ode_solvers::Dopri5::from_param(
-            ode,
-            0.0,
-            o.t_end + 0.5 * o.dt_out,
-            o.dt_out,
-            ode_solvers::DVector::from_vec(y0),
-            o.rtol,
-            o.atol,
-            0.9,
-            0.04,
-            0.2,
-            10.0,
-            o.t_end,
-            0.0,
-            u32::MAX,
-            u32::MAX,
-            ode_solvers::dop_shared::OutputType::Dense,
-        );
+        let mut solver = dopri5(ode, (0.0, o.t_end + 0.5 * o.dt_out), y0, o, o.t_end, OutputType::Dense);
         let stats = solver.integrate().map_err(|e| Error::Integration(e.to_string()))?;
         traj.steps = (stats.accepted_steps, stats.rejected_steps, stats.num_eval);
         let (_, ys) = solver.results().get();
@@ -600,24 +616,7 @@ pub fn run(d: &Derivation, o: &Options, progress: &mut dyn FnMut(f64)) -> Result
     for k in 1..=intervals {
         let (t0, t1) = ((k - 1) as f64 * o.dt_out, k as f64 * o.dt_out);
         let ode = Ode { sim: &sim, progress: RefCell::new(&mut *progress) };
-        let mut solver = ode_solvers::Dopri5::from_param(
-            ode,
-            t0,
-            t1,
-            o.dt_out,
-            ode_solvers::DVector::from_vec(y.clone()),
-            o.rtol,
-            o.atol,
-            0.9,
-            0.04,
-            0.2,
-            10.0,
-            o.dt_out,
-            0.0,
-            u32::MAX,
-            u32::MAX,
-            ode_solvers::dop_shared::OutputType::Sparse,
-        );
+        let mut solver = dopri5(ode, (t0, t1), y.clone(), o, o.dt_out, OutputType::Sparse);
         let result = solver.integrate();
         if let Some((t, q)) = sim.singular.borrow_mut().take() {
             return Err(sim.singular_error(t, &q));
