@@ -537,6 +537,10 @@ fn dopri5<'a>(
 pub fn run(d: &Derivation, o: &Options, progress: &mut dyn FnMut(f64)) -> Result<Trajectory, Error> {
     let sim = Simulator::new(d, &o.inputs)?;
     let f = sim.f;
+    if o.initial.len() != 2 * f {
+        let message = format!("{} values for {} coordinates and velocities", o.initial.len(), 2 * f);
+        return Err(argument("--initial".into(), message, Some("give [q, q̇] (parse_initial reads them)".into())));
+    }
     let fv = sim.velocities();
     let mut y0: Vec<f64> = o.initial[..f].to_vec();
     match &sim.constrained {

@@ -350,6 +350,9 @@ fn a_singular_dependent_jacobian_stops_the_run_with_time_and_state() {
     };
     assert!(matches!(e, simulate::Error::Singular { t, .. } if t == 0.0), "{e}");
     assert!(e.to_string().starts_with("the constraint Jacobian A_d in the dependent velocities `y_dot` is singular at t = 0 s, x = 1.000000, y = 0.000000"), "{e}");
+    // A state of the wrong length from the library is an error, not a panic.
+    let e = simulate::run(&d, &sim_options(vec![0.0; 3], 1.0, 0.1), &mut |_| {}).map(|_| ()).unwrap_err();
+    assert!(e.to_string().starts_with("--initial: 3 values for 4 coordinates and velocities"), "{e}");
 }
 
 // ---------------------------------------------------------------------------------

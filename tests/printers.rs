@@ -288,3 +288,70 @@ proptest! {
         check_latex(&cas::to_expr(&cas::to_atom(&e)))?;
     }
 }
+
+/// The compiled evaluator on a random tree: its value equals the tree's own (1e-12),
+/// and its forward-mode derivative by each symbol equals central differences of its
+/// value (checked where two step sizes agree, i.e. where the tree is smooth enough at
+/// the point for differences to be exact to 1e-6).
+fn check_evaluator(e: &Expr) -> Result<(), TestCaseError> {
+    use eomgen::evaluator::{Program, Source};
+    let symbols: std::collections::HashMap<String, Source> =
+        SYMBOLS.iter().enumerate().map(|(i, s)| (s.to_string(), Source::Slot(i))).collect();
+    let p = match Program::compile(std::slice::from_ref(e), &symbols) {
+        Ok(p) => p,
+        // The normal form of 0^-1 and the like.
+        Err(eomgen::evaluator::CompileError::Unbound(s)) if s == "undefined" => return Ok(()),
+        Err(err) => return Err(TestCaseError::fail(format!("{e:?}: {err}"))),
+    };
+    let wrt: Vec<usize> = (0..SYMBOLS.len()).collect();
+    for seed in 0..4 {
+        let env = point(seed);
+        if !comparable(e, &env) {
+            continue;
+        }
+        let x: Vec<f64> = SYMBOLS.iter().map(|s| env(s).unwrap()).collect();
+        let value = |x: &[f64]| {
+            let mut out = [0.0];
+            p.eval(x, &mut out);
+            out[0]
+        };
+        let want = e.eval(&env).unwrap();
+        prop_assert!(agree(want, value(&x)), "{e:?}: tree {want} vs compiled {}", value(&x));
+        let (mut out, mut jac) = ([0.0], vec![0.0; SYMBOLS.len()]);
+        p.jacobian(&x, &wrt, &mut out, &mut jac);
+        prop_assert!(agree(want, out[0]), "{e:?}: value of the forward mode {}", out[0]);
+        for i in 0..SYMBOLS.len() {
+            let diff = |h: f64| {
+                let (mut a, mut b) = (x.clone(), x.clone());
+                a[i] += h;
+                b[i] -= h;
+                (value(&a) - value(&b)) / (2.0 * h)
+            };
+            let (coarse, fine) = (diff(1e-4), diff(1e-5));
+            let scale = 1.0 + fine.abs();
+            if !(coarse.is_finite() && fine.is_finite()) || (coarse - fine).abs() > 1e-6 * scale {
+                continue;
+            }
+            prop_assert!(
+                (jac[i] - fine).abs() <= 1e-5 * scale,
+                "{e:?}: ∂/∂{} {} vs differences {fine}",
+                SYMBOLS[i],
+                jac[i]
+            );
+        }
+    }
+    Ok(())
+}
+
+proptest! {
+    #![proptest_config(Config { cases: 400, failure_persistence: None, rng_seed: RngSeed::Fixed(13), ..Config::default() })]
+
+    /// Raw trees and their normal form through the evaluator of simulate, equilibrium
+    /// and FRF.
+    #[test]
+    fn compiled_evaluator_and_its_forward_mode_on_random_trees(e in tree()) {
+        check_evaluator(&e)?;
+        prop_assume!(!exp_of_log(&e));
+        check_evaluator(&cas::to_expr(&cas::to_atom(&e)))?;
+    }
+}
