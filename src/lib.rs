@@ -222,7 +222,7 @@ pub fn derive_with_progress(
         return Err(DeriveError::Inconsistent { model: model.name.clone(), problems: undefined });
     }
     let mut d = if intermediates::uses_intermediates(options.form, &model) {
-        derive_on_intermediates(model, options, progress)
+        derive_on_intermediates(model, options, progress)?
     } else {
         derive_expanded(model, options, progress)?
     };
@@ -236,7 +236,7 @@ pub fn derive_with_progress(
 /// [`derive`] with every expression fully expanded.
 fn derive_expanded(model: Model, options: &Options, progress: &mut dyn FnMut(&str)) -> Result<Derivation, DeriveError> {
     let fallback = (options.form == intermediates::Form::Intermediates).then(|| {
-        "the intermediates form needs frames of elementary rotations and no constraints; a model with `small_angles` or `matrix` frames or with `constraints` is derived fully expanded".to_string()
+        "the intermediates form needs frames of elementary rotations; a model with `small_angles` or `matrix` frames is derived fully expanded".to_string()
     });
     progress("kinematics");
     let kinematics = kinematics::derive_with_progress(&model, &mut |what| progress(&format!("kinematics: {what}")));
@@ -294,20 +294,41 @@ fn derive_expanded(model: Model, options: &Options, progress: &mut dyn FnMut(&st
 }
 
 /// [`derive`] in the form of [`intermediates`]: M and h by projection on the list.
-fn derive_on_intermediates(model: Model, options: &Options, progress: &mut dyn FnMut(&str)) -> Derivation {
+fn derive_on_intermediates(
+    model: Model,
+    options: &Options,
+    progress: &mut dyn FnMut(&str),
+) -> Result<Derivation, DeriveError> {
     progress("kinematics and equations of motion on intermediates");
-    let out = intermediates::mechanics::derive(&model, !options.skip_k_matrix);
-    let linearized = model.linearize.as_ref().map(|lin| {
-        progress("linearization");
-        intermediates::linear::derive(&model, &out.tape, &out.kinematics, &out.eom, lin)
-    });
+    let mut out = intermediates::mechanics::derive(&model, !options.skip_k_matrix);
+    let inconsistent = |problems| DeriveError::Inconsistent { model: model.name.clone(), problems };
+    let constrained = constraints::check_reference(&model);
+    if !constrained.is_empty() {
+        return Err(inconsistent(constrained));
+    }
+    if model.constraints.is_some() {
+        progress("constraints");
+    }
+    let s = out.kinematics.symbols.clone();
+    let reduced = intermediates::constrained::derive(&model, &mut out.tape, &s, &out.eom).map_err(inconsistent)?;
+    let linearized = match (&model.linearize, &reduced) {
+        (None, _) => None,
+        (Some(lin), None) => {
+            progress("linearization");
+            Some(intermediates::linear::derive(&model, &out.tape, &out.kinematics, &out.eom, lin))
+        }
+        (Some(lin), Some(r)) => {
+            progress("linearization");
+            Some(intermediates::linear::constrained(&model, &out.tape, &s, r, lin).map_err(inconsistent)?)
+        }
+    };
     let numeric = linearized.as_ref().map(|l| {
         progress("state space");
         state_space::derive(&model, l, options.dt)
     });
     let warnings = diagnostics::check_on(&model, &out.energies, &out.eom, linearized.as_ref(), &out.tape);
     let intermediates = out.tape.entries().map(|(n, d)| (n.to_string(), d.clone())).collect();
-    Derivation {
+    Ok(Derivation {
         model,
         kinematics: out.kinematics,
         energies: out.energies,
@@ -317,6 +338,6 @@ fn derive_on_intermediates(model: Model, options: &Options, progress: &mut dyn F
         warnings,
         equilibrium: None,
         intermediates,
-        constraints: None,
-    }
+        constraints: reduced,
+    })
 }

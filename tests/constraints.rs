@@ -360,6 +360,7 @@ fn random_constrained_mechanisms() {
     let mut skipped = 0;
     common::mechanisms::for_each_constrained(seed, count, &mut |m, kind, q0| {
         seen.insert(kind.to_string());
+        both_routes_agree(m, q0, &format!("{} ({kind})", m.name));
         if !check_constrained(m, q0) {
             eprintln!("{}: no state on the constraints away from a singular A_d near q0; skipped", m.name);
             skipped += 1;
@@ -917,4 +918,94 @@ fn dependent_names_may_come_in_any_order() {
     }
     // K is not trivial: gravity along x acts through the surface.
     assert!(num_m(&Env::defaults(&a.model), &la.k).iter().any(|x| x.abs() > 0.1));
+}
+
+/// Everything of the reduction as one list: A, T, τ, the bias, M_r, h_r, Q_r, ν.
+fn reduction_outputs(r: &Reduced) -> Vec<Atom> {
+    let mut out: Vec<Atom> = r.jacobian.iter().flatten().cloned().collect();
+    out.extend(r.t.iter().flatten().cloned());
+    out.extend(r.tau.iter().cloned());
+    out.extend(r.bias.iter().cloned());
+    out.extend(r.mass_matrix.iter().flatten().cloned());
+    out.extend(r.h.iter().cloned());
+    out.extend(r.q.iter().cloned());
+    out.extend(r.forces.iter().cloned());
+    out
+}
+
+/// The linear model's matrices as one list (expressions in t and the parameters).
+fn linear_outputs(d: &Derivation) -> Vec<Atom> {
+    let Some(l) = &d.linearized else { return Vec::new() };
+    let mut out = Vec::new();
+    for m in [&l.m, &l.c, &l.g, &l.k, &l.n, &l.f, &l.c_meas, &l.d_meas] {
+        out.extend(m.iter().flatten().cloned());
+    }
+    for m in [&l.a, &l.b].into_iter().flatten() {
+        out.extend(m.iter().flatten().cloned());
+    }
+    if let Some(c) = &l.constrained {
+        for m in [&c.tangent, &c.velocity_map, &c.position_rates] {
+            out.extend(m.iter().flatten().cloned());
+        }
+    }
+    out
+}
+
+/// The reduction by numeric elimination on named intermediates (`--form
+/// intermediates`) equals the closed forms of the expanded route (issue 24: adj/det of
+/// A_d, Ṫ by differentiation) at random states near `q0` (every slot random: the
+/// identities hold off the constraint manifold too), 1e-8 relative (states near a
+/// singular A_d lose digits in both); and so do the
+/// linear models.
+fn both_routes_agree(m: &Model, q0: &[f64], what: &str) {
+    use eomgen::evaluator::Evaluator;
+    let expanded = eomgen::derive(m.clone(), &eomgen::Options { form: eomgen::Form::Expanded, ..Default::default() })
+        .unwrap_or_else(|e| panic!("{what}: {e}"));
+    let options = eomgen::Options { form: eomgen::Form::Intermediates, ..Default::default() };
+    let tape = eomgen::derive(m.clone(), &options).unwrap_or_else(|e| panic!("{what}: {e}"));
+    assert!(!tape.intermediates.is_empty(), "{what}: not derived on intermediates");
+    let (re, rt) = (reduced(&expanded), reduced(&tape));
+    let ee = Evaluator::new(&expanded, &reduction_outputs(re)).unwrap();
+    let et = Evaluator::new(&tape, &reduction_outputs(rt)).unwrap();
+    let mut rng = Rng::new(0x5eed ^ m.coordinates.len() as u64);
+    let layout = &ee.layout;
+    for _ in 0..3 {
+        let mut slots = layout.defaults(m);
+        for i in 0..m.coordinates.len() {
+            slots[layout.q(i)] = q0.get(i).copied().unwrap_or(0.0) + 0.05 * rng.uniform(-1.0, 1.0);
+            slots[layout.qd(i)] = rng.uniform(-1.0, 1.0);
+            slots[layout.qdd(i)] = rng.uniform(-1.0, 1.0);
+        }
+        for k in 0..m.inputs.len() {
+            slots[layout.u(k)] = rng.uniform(-1.0, 1.0);
+        }
+        slots[layout.t()] = rng.uniform(0.0, 1.0);
+        let (a, b) = (ee.values(&slots), et.values(&slots));
+        for (i, (x, y)) in a.iter().zip(&b).enumerate() {
+            assert!(close(*x, *y, 1e-8), "{what}: reduction output {i}: expanded {x}, intermediates {y}");
+        }
+    }
+    let (le, lt) = (linear_outputs(&expanded), linear_outputs(&tape));
+    assert_eq!(le.len(), lt.len(), "{what}: linear models");
+    if !le.is_empty() {
+        let slots = layout.defaults(m);
+        let a = Evaluator::new(&expanded, &le).unwrap().values(&slots);
+        let b = Evaluator::new(&tape, &lt).unwrap().values(&slots);
+        for (i, (x, y)) in a.iter().zip(&b).enumerate() {
+            assert!(close(*x, *y, 1e-9), "{what}: linear model entry {i}: expanded {x}, intermediates {y}");
+        }
+    }
+}
+
+#[test]
+fn every_constrained_example_on_intermediates_equals_its_closed_forms() {
+    for name in ["rolling_wheel", "rolling_disc", "disc_on_incline", "four_bar", "slider_crank"] {
+        let m = constrained(name);
+        let q0: Vec<f64> = m
+            .linearize
+            .as_ref()
+            .map(|l| l.point.iter().map(|e| common::value(e, &Env::defaults(&m))).collect())
+            .unwrap_or_default();
+        both_routes_agree(&m, &q0, name);
+    }
 }

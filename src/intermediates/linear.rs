@@ -9,7 +9,7 @@ use symbolica::atom::{Atom, Symbol};
 
 use super::tape::Tape;
 use crate::cas;
-use crate::kinematics::{Kinematics, Matrix};
+use crate::kinematics::{Kinematics, Matrix, Symbols};
 use crate::lagrange::Eom;
 use crate::linearize::{self, Linearized};
 use crate::model::{Linearize, Model};
@@ -23,7 +23,9 @@ struct Dual {
     tangent: HashMap<usize, Atom>,
 }
 
-struct Reference<'a> {
+/// Every entry of a list at a reference, with its partial derivatives by q (index j),
+/// q̇ (f + j) and the inputs (2f + k).
+pub struct Reference<'a> {
     tape: &'a Tape,
     /// Values of model symbols and of the entries seen so far.
     values: HashMap<Symbol, Atom>,
@@ -32,7 +34,44 @@ struct Reference<'a> {
     duals: Vec<Dual>,
 }
 
-impl Reference<'_> {
+impl<'a> Reference<'a> {
+    /// The entries of `tape` at the reference q, q̇, q̈ and inputs (expressions in t and
+    /// the parameters).
+    pub fn new(model: &Model, tape: &'a Tape, s: &Symbols, at: &Values) -> Reference<'a> {
+        let f = s.dof();
+        let mut values = HashMap::new();
+        let mut vars = HashMap::new();
+        for j in 0..f {
+            values.insert(cas::symbol(&s.q[j]), at.q[j].clone());
+            values.insert(cas::symbol(&s.qd[j]), at.qd[j].clone());
+            values.insert(cas::symbol(&s.qdd[j]), at.qdd[j].clone());
+            vars.insert(cas::symbol(&s.q[j]), j);
+            vars.insert(cas::symbol(&s.qd[j]), f + j);
+        }
+        for (k, (u, r)) in model.inputs.iter().zip(&at.inputs).enumerate() {
+            values.insert(cas::symbol(u), r.clone());
+            vars.insert(cas::symbol(u), 2 * f + k);
+        }
+        let mut r = Reference { tape, values, vars, duals: Vec::with_capacity(tape.len()) };
+        for (name, def) in tape.entries() {
+            let d = r.dual(def);
+            r.values.insert(cas::symbol(name), d.value.clone());
+            r.duals.push(d);
+        }
+        r
+    }
+
+    /// The value of `a` at the reference, simplified.
+    pub fn value(&self, a: &Atom) -> Atom {
+        simplify(&cas::subs_table(a, &self.values))
+    }
+
+    /// ∂a/∂v at the reference for a q, q̇ or input `v`, simplified.
+    pub fn partial(&self, a: &Atom, v: &str) -> Atom {
+        let Some(&k) = self.vars.get(&cas::symbol(v)) else { return Atom::new() };
+        self.dual(a).tangent.get(&k).map_or_else(Atom::new, simplify)
+    }
+
     fn dual(&self, a: &Atom) -> Dual {
         let value = cas::expand(&cas::subs_table(a, &self.values));
         let mut tangent: HashMap<usize, Vec<Atom>> = HashMap::new();
@@ -61,31 +100,42 @@ impl Reference<'_> {
     }
 }
 
+/// A reference state: q, q̇, q̈ and the inputs (expressions in t and the parameters).
+pub struct Values {
+    /// q.
+    pub q: Vec<Atom>,
+    /// q̇.
+    pub qd: Vec<Atom>,
+    /// q̈.
+    pub qdd: Vec<Atom>,
+    /// u.
+    pub inputs: Vec<Atom>,
+}
+
+/// The linear model of reduced equations `r` on `tape` (constraints on intermediates).
+pub fn constrained(
+    model: &Model,
+    tape: &Tape,
+    s: &Symbols,
+    r: &crate::constraints::Reduced,
+    lin: &Linearize,
+) -> Result<Linearized, Vec<crate::model::Problem>> {
+    let (q, inputs, qd, qdd) = linearize::reference_trajectory(lin, &s.t);
+    let reference = Reference::new(model, tape, s, &Values { q, qd, qdd, inputs });
+    let here = |a: &Atom| reference.value(a);
+    let deriv = |a: &Atom, v: &str| reference.partial(a, v);
+    linearize::constrained::derive_with(model, s, r, lin, &here, &deriv)
+}
+
 /// The linear model about `lin`, from M, h, Q on the intermediates of `tape`.
 pub fn derive(model: &Model, tape: &Tape, k: &Kinematics, eom: &Eom, lin: &Linearize) -> Linearized {
     let s = &k.symbols;
     let f = s.dof();
     let t = &s.t;
     let (reference, reference_inputs, qd_r, qdd_r) = linearize::reference_trajectory(lin, t);
-    let mut values = HashMap::new();
-    let mut vars = HashMap::new();
-    for j in 0..f {
-        values.insert(cas::symbol(&s.q[j]), reference[j].clone());
-        values.insert(cas::symbol(&s.qd[j]), qd_r[j].clone());
-        values.insert(cas::symbol(&s.qdd[j]), qdd_r[j].clone());
-        vars.insert(cas::symbol(&s.q[j]), j);
-        vars.insert(cas::symbol(&s.qd[j]), f + j);
-    }
-    for (u, r) in model.inputs.iter().zip(&reference_inputs) {
-        values.insert(cas::symbol(u), r.clone());
-    }
-    let mut r = Reference { tape, values, vars, duals: Vec::with_capacity(tape.len()) };
-    for (name, def) in tape.entries() {
-        let d = r.dual(def);
-        r.values.insert(cas::symbol(name), d.value.clone());
-        r.duals.push(d);
-    }
-    let here = |a: &Atom| simplify(&cas::subs_table(a, &r.values));
+    let at = Values { q: reference.clone(), qd: qd_r, qdd: qdd_r.clone(), inputs: reference_inputs.clone() };
+    let r = Reference::new(model, tape, s, &at);
+    let here = |a: &Atom| r.value(a);
     let m_ref: Matrix = eom.mass_matrix.iter().map(|row| row.iter().map(here).collect()).collect();
     let mut p: Matrix = vec![vec![Atom::new(); f]; f];
     let mut rr: Matrix = vec![vec![Atom::new(); f]; f];
@@ -99,7 +149,7 @@ pub fn derive(model: &Model, tape: &Tape, k: &Kinematics, eom: &Eom, lin: &Linea
             let v = simplify(&v);
             if kk < f {
                 rr[i][kk] = v;
-            } else {
+            } else if kk < 2 * f {
                 p[i][kk - f] = v;
             }
         }

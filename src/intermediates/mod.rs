@@ -11,6 +11,7 @@
 //! Which form a derivation takes is [`Form`]; the rule of [`Form::Auto`] is
 //! [`wants_intermediates`].
 
+pub mod constrained;
 pub mod linear;
 pub mod mechanics;
 pub mod tape;
@@ -59,12 +60,10 @@ pub fn rotation_depth(m: &Model) -> usize {
 
 /// Whether every frame is a sequence of exact elementary rotations. The recursion of
 /// [`mechanics`] uses Ȧ_IK = A_IK K ω̃, which a small-angle matrix I + φ̃ (notes 2.49)
-/// does not satisfy, and a `matrix` frame need not; such models, and models with
-/// `constraints` (whose reduction works on the expanded equations), are derived
-/// expanded.
+/// does not satisfy, and a `matrix` frame need not; such models are derived expanded.
+/// Constraints are reduced on the list ([`constrained`]).
 pub fn supports(m: &Model) -> bool {
-    m.constraints.is_none()
-        && m.frames.iter().all(|f| matches!(f.orientation, Orientation::Rotations { small_angles: false, .. }))
+    m.frames.iter().all(|f| matches!(f.orientation, Orientation::Rotations { small_angles: false, .. }))
 }
 
 /// Whether a derivation with these options uses intermediates for this model.

@@ -99,6 +99,21 @@ impl Tape {
         self.names.iter().map(String::as_str).zip(&self.defs)
     }
 
+    /// The name of entry `i`.
+    pub fn name(&self, i: usize) -> &str {
+        &self.names[i]
+    }
+
+    /// The definition of entry `i`.
+    pub fn def(&self, i: usize) -> &Atom {
+        &self.defs[i]
+    }
+
+    /// The symbol that names entry `i`.
+    pub fn symbol(&self, i: usize) -> Symbol {
+        self.symbols[i]
+    }
+
     /// The index of variable `name` (q, q̇ or t).
     pub fn var(&self, name: &str) -> usize {
         self.var_index[&cas::symbol(name)]

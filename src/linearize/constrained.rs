@@ -48,14 +48,7 @@ pub struct ConstrainedLinear {
 /// Linearizes the reduced equations `r` about the model's reference.
 pub fn derive(model: &Model, k: &Kinematics, r: &Reduced, lin: &Linearize) -> Result<Linearized, Vec<Problem>> {
     let s = &k.symbols;
-    let f = s.dof();
-    let t = &s.t;
-    let (reference, reference_inputs, qd_r, qdd_r) = reference_trajectory(lin, t);
-    let dependent = &r.holonomic_dependent;
-    let positions: Vec<usize> = (0..f).filter(|i| !dependent.contains(i)).collect();
-    let ind = &r.independent_index;
-    let fi = ind.len();
-
+    let (reference, reference_inputs, qd_r, qdd_r) = reference_trajectory(lin, &s.t);
     let mut at: Vec<(String, Atom)> = s.q.iter().cloned().zip(reference.iter().cloned()).collect();
     at.extend(s.qd.iter().cloned().zip(qd_r.iter().cloned()));
     at.extend(s.qdd.iter().cloned().zip(qdd_r.iter().cloned()));
@@ -68,8 +61,30 @@ pub fn derive(model: &Model, k: &Kinematics, r: &Reduced, lin: &Linearize) -> Re
             here(&cas::d(x, v))
         }
     };
+    derive_with(model, s, r, lin, &here, &deriv)
+}
 
-    let w = tangent(r, &positions, dependent, &here).ok_or_else(|| vec![singular(&s.q, dependent)])?;
+/// [`derive`] with the values at the reference (`here`) and the partial derivatives
+/// there by a q, q̇ or input (`deriv`) given: symbolic differentiation of closed forms,
+/// or forward mode through named intermediates
+/// ([`crate::intermediates::linear::Reference`]).
+pub fn derive_with(
+    model: &Model,
+    s: &crate::kinematics::Symbols,
+    r: &Reduced,
+    lin: &Linearize,
+    here: &dyn Fn(&Atom) -> Atom,
+    deriv: &dyn Fn(&Atom, &str) -> Atom,
+) -> Result<Linearized, Vec<Problem>> {
+    let f = s.dof();
+    let t = &s.t;
+    let (reference, reference_inputs, _, qdd_r) = reference_trajectory(lin, t);
+    let dependent = &r.holonomic_dependent;
+    let positions: Vec<usize> = (0..f).filter(|i| !dependent.contains(i)).collect();
+    let ind = &r.independent_index;
+    let fi = ind.len();
+
+    let w = tangent(r, &positions, dependent, here).ok_or_else(|| vec![singular(&s.q, dependent)])?;
     // ∂x/∂q_s along Φ = 0: Σ_j ∂x/∂q_j W_j.
     let along = |x: &Atom| -> Vec<Atom> {
         let dq: Vec<Atom> = s.q.iter().map(|q| deriv(x, q)).collect();

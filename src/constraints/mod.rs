@@ -78,13 +78,7 @@ pub fn derive(m: &Model, k: &Kinematics, eom: &Eom) -> Result<Option<Reduced>, V
     if !problems.is_empty() {
         return Err(problems);
     }
-    let dependent_index: Vec<usize> = c
-        .dependent
-        .iter()
-        .map(|d| s.q.iter().position(|q| q == d.strip_suffix("_dot").unwrap_or(d)).unwrap())
-        .collect();
-    let independent_index: Vec<usize> = (0..s.dof()).filter(|i| !dependent_index.contains(i)).collect();
-    let holonomic_dependent: Vec<usize> = c.dependent.iter().filter_map(|d| s.q.iter().position(|q| q == d)).collect();
+    let (dependent_index, independent_index, holonomic_dependent) = indices(s, &c.dependent);
     let (jacobian, a) = velocity_form(s, &holonomic, &nonholonomic);
     let a_d: Matrix = jacobian.iter().map(|r| dependent_index.iter().map(|&j| r[j].clone()).collect()).collect();
     check_regular(m, &a_d)?;
@@ -114,8 +108,18 @@ pub fn derive(m: &Model, k: &Kinematics, eom: &Eom) -> Result<Option<Reduced>, V
     }))
 }
 
+/// The indices of the dependent velocities, of the independent velocities and of the
+/// dependent coordinates, from the dependent names.
+pub(crate) fn indices(s: &Symbols, dependent: &[String]) -> (Vec<usize>, Vec<usize>, Vec<usize>) {
+    let dependent_index: Vec<usize> =
+        dependent.iter().map(|d| s.q.iter().position(|q| q == d.strip_suffix("_dot").unwrap_or(d)).unwrap()).collect();
+    let independent_index: Vec<usize> = (0..s.dof()).filter(|i| !dependent_index.contains(i)).collect();
+    let holonomic_dependent: Vec<usize> = dependent.iter().filter_map(|d| s.q.iter().position(|q| q == d)).collect();
+    (dependent_index, independent_index, holonomic_dependent)
+}
+
 /// The nonholonomic constraints that are not linear in the velocities.
-fn nonlinear(s: &Symbols, psi: &[Atom], written: &[crate::expr::Expr]) -> Vec<Problem> {
+pub(crate) fn nonlinear(s: &Symbols, psi: &[Atom], written: &[crate::expr::Expr]) -> Vec<Problem> {
     let mut out = Vec::new();
     for (i, e) in psi.iter().enumerate() {
         let bad = s.qd.iter().find(|v| s.qd.iter().any(|w| !simplify(&cas::d(&cas::d(e, v), w)).is_zero()));
@@ -133,7 +137,7 @@ fn nonlinear(s: &Symbols, psi: &[Atom], written: &[crate::expr::Expr]) -> Vec<Pr
 }
 
 /// A = [Φ_q; Ψ_q̇] and a = [Φ_t; Ψ(q̇ = 0)].
-fn velocity_form(s: &Symbols, phi: &[Atom], psi: &[Atom]) -> (Matrix, Vec<Atom>) {
+pub(crate) fn velocity_form(s: &Symbols, phi: &[Atom], psi: &[Atom]) -> (Matrix, Vec<Atom>) {
     let zero: Vec<(String, Atom)> = s.qd.iter().map(|v| (v.clone(), Atom::new())).collect();
     let mut rows: Matrix = phi.iter().map(|e| s.q.iter().map(|q| simplify(&cas::d(e, q))).collect()).collect();
     rows.extend(psi.iter().map(|e| s.qd.iter().map(|v| simplify(&cas::d(e, v))).collect::<Vec<_>>()));
@@ -143,7 +147,7 @@ fn velocity_form(s: &Symbols, phi: &[Atom], psi: &[Atom]) -> (Matrix, Vec<Atom>)
 }
 
 /// Pseudo-random but fixed states (coordinates and time) with the default parameters.
-fn sample_states(m: &Model) -> Vec<Env> {
+pub(crate) fn sample_states(m: &Model) -> Vec<Env> {
     let mut x: u64 = 0x9e37_79b9_7f4a_7c15;
     (0..4)
         .map(|_| {
@@ -157,7 +161,7 @@ fn sample_states(m: &Model) -> Vec<Env> {
         .collect()
 }
 
-fn singular_everywhere(m: &Model) -> Problem {
+pub(crate) fn singular_everywhere(m: &Model) -> Problem {
     let c = m.constraints.as_ref().expect("a constrained model");
     Problem::new(
         "constraints.dependent",
@@ -178,21 +182,25 @@ fn check_regular(m: &Model, a_d: &Matrix) -> Result<(), Vec<Problem>> {
     }
     let Some(env) = reference_env(m) else { return Ok(()) };
     if size(&env) < 1e-12 || size(&env).is_nan() {
-        let c = m.constraints.as_ref().expect("a constrained model");
-        return Err(vec![Problem::new(
-            "constraints.dependent",
-            format!(
-                "the constraint Jacobian with respect to {} is singular at the linearization reference `linearize.point` (t = 0)",
-                c.dependent.iter().map(|d| format!("`{d}`")).collect::<Vec<_>>().join(", ")
-            ),
-        )
-        .hint("choose other dependent names, or a reference away from the singular position")]);
+        return Err(vec![singular_at_reference(m)]);
     }
     Ok(())
 }
 
+pub(crate) fn singular_at_reference(m: &Model) -> Problem {
+    let c = m.constraints.as_ref().expect("a constrained model");
+    Problem::new(
+        "constraints.dependent",
+        format!(
+            "the constraint Jacobian with respect to {} is singular at the linearization reference `linearize.point` (t = 0)",
+            c.dependent.iter().map(|d| format!("`{d}`")).collect::<Vec<_>>().join(", ")
+        ),
+    )
+    .hint("choose other dependent names, or a reference away from the singular position")
+}
+
 /// The values at the linearization reference at t = 0 (coordinates and velocities).
-fn reference_env(m: &Model) -> Option<Env> {
+pub(crate) fn reference_env(m: &Model) -> Option<Env> {
     let lin = m.linearize.as_ref()?;
     let mut env = Env::defaults(m);
     for (q, e) in m.coordinates.iter().zip(&lin.point) {
