@@ -5,7 +5,7 @@ fn main() {
     let (kind, n, out) = match args.as_slice() {
         [k, n, o] => (k.as_str(), n.parse::<usize>().unwrap_or(0), o),
         _ => {
-            eprintln!("usage: generate (pendulum|spatial|arm) N OUT.json");
+            eprintln!("usage: generate (pendulum|spatial|closed|arm) N OUT.json");
             std::process::exit(2);
         }
     };
@@ -16,9 +16,10 @@ fn main() {
         }
         ("pendulum", n) => eomgen::generators::planar_pendulum(n),
         ("spatial", n) => eomgen::generators::spatial_chain(n),
+        ("closed", n) if n >= 4 && n % 2 == 0 => eomgen::generators::closed_spatial_chain(n),
         ("arm", n) => eomgen::generators::arm(n),
         _ => {
-            eprintln!("unknown model kind `{kind}`: use `pendulum`, `spatial` or `arm`");
+            eprintln!("unknown model kind `{kind}`: use `pendulum`, `spatial`, `closed` (N even, at least 4) or `arm`");
             std::process::exit(2);
         }
     };

@@ -23,7 +23,14 @@ pub fn check(m: &Model, e: &Energies, eom: &Eom, lin: Option<&Linearized>) -> Ve
 
 /// [`check`] for a derivation on intermediates: an intermediate counts with the
 /// variables it depends on, and M is sampled with the intermediates evaluated.
-pub fn check_on(m: &Model, e: &Energies, eom: &Eom, lin: Option<&Linearized>, tape: &Tape) -> Vec<String> {
+pub fn check_on(
+    m: &Model,
+    e: &Energies,
+    eom: &Eom,
+    lin: Option<&Linearized>,
+    tape: &Tape,
+    intermediates: &[(String, Atom)],
+) -> Vec<String> {
     let all: Vec<&symbolica::atom::Atom> =
         [&e.kinetic, &e.potential, &e.dissipation].into_iter().chain(eom.q.iter()).collect();
     let mut deps = crate::intermediates::tape::Deps::default();
@@ -39,8 +46,7 @@ pub fn check_on(m: &Model, e: &Energies, eom: &Eom, lin: Option<&Linearized>, ta
         })
         .map(|q| format!("the coordinate `{q}` appears in no energy and no force: its equation of motion is 0 = 0"))
         .collect();
-    let intermediates: Vec<(String, Atom)> = tape.entries().map(|(n, a)| (n.to_string(), a.clone())).collect();
-    out.extend(singular_mass_with(m, eom, lin, &intermediates));
+    out.extend(singular_mass_with(m, eom, lin, intermediates));
     out
 }
 

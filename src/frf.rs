@@ -432,6 +432,12 @@ pub fn plant(d: &Derivation, excitation: &Excitation) -> Result<Plant, Error> {
         None => model.coordinates.clone(),
     };
     let env = reference_env(d);
+    // C_meas, D_meas may be written in the intermediates of a constrained linear model.
+    let named: Vec<(String, crate::expr::Expr)> = if model.outputs.is_empty() {
+        Vec::new()
+    } else {
+        d.intermediates.iter().map(|(n, a)| (n.clone(), crate::cas::to_expr(a))).collect()
+    };
     let inputs: Vec<String> = if !model.inputs.is_empty() {
         model.inputs.clone()
     } else if let Some(cl) = l.constrained.as_ref().filter(|_| nonholonomic) {
@@ -448,8 +454,8 @@ pub fn plant(d: &Derivation, excitation: &Excitation) -> Result<Plant, Error> {
             cz.view_mut((0, 0), (ns, ns)).fill_with_identity();
             (cz, DMatrix::zeros(ns, b.ncols()), coordinates.clone())
         } else {
-            let cm = crate::state_space::evaluate(&env, &l.c_meas);
-            let dm = crate::state_space::evaluate(&env, &l.d_meas);
+            let cm = crate::state_space::evaluate_on(&env, &named, &l.c_meas);
+            let dm = crate::state_space::evaluate_on(&env, &named, &l.d_meas);
             (cm, dm, model.outputs.iter().map(|(n, _)| n.clone()).collect())
         };
         let zero = DMatrix::zeros(nz, nz);
@@ -468,8 +474,8 @@ pub fn plant(d: &Derivation, excitation: &Excitation) -> Result<Plant, Error> {
         let (cq, cv, dm, outputs) = if model.outputs.is_empty() {
             (DMatrix::identity(dof, dof), DMatrix::zeros(dof, dof), DMatrix::zeros(dof, f.ncols()), coordinates.clone())
         } else {
-            let cm = crate::state_space::evaluate(&env, &l.c_meas);
-            let dm = crate::state_space::evaluate(&env, &l.d_meas);
+            let cm = crate::state_space::evaluate_on(&env, &named, &l.c_meas);
+            let dm = crate::state_space::evaluate_on(&env, &named, &l.d_meas);
             let cq = cm.columns(0, dof).into_owned();
             let cv = cm.columns(dof, dof).into_owned();
             (cq, cv, dm, model.outputs.iter().map(|(n, _)| n.clone()).collect())

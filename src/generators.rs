@@ -111,6 +111,34 @@ pub fn spatial_chain(n: usize) -> String {
     serde_json::to_string_pretty(&model).expect("a JSON value serialises")
 }
 
+/// [`spatial_chain`] with n even whose tip is pinned to the ground: a closed spatial
+/// loop of 2n coordinates and three holonomic rows (`coincide` of the tip with a
+/// fixed point), dependent `a{n}`, `b{n/2}` and `b{n}`.
+///
+/// The reference is a V in the x-z plane, every rod in one plane: the first n/2 rods
+/// at the angle β from the vertical (b1 = β), the others at −β (b{n/2+1} = −2β), so
+/// the tip is at (0, 0, −(l1 + … + ln) cos β), where the pin is.
+pub fn closed_spatial_chain(n: usize) -> String {
+    assert!(n >= 4 && n.is_multiple_of(2), "an even number of rods, at least 4");
+    let mut model: Value = serde_json::from_str(&spatial_chain(n)).expect("the chain's JSON");
+    let kink = n / 2 + 1;
+    model["name"] = json!(format!("closed_spatial_chain_{n}"));
+    model["description"] = json!(format!(
+        "Spatial chain of {n} rigid rods, two Cardan-angle joints (x, y) per link, gravity, its tip pinned at a fixed point: a closed loop (issue 23, item 5)."
+    ));
+    model["parameters"]["beta"] = json!(0.3);
+    model["points"][format!("joint{n}")] =
+        json!({"from": format!("joint{}", n - 1), "in": format!("K{n}"), "offset": ["0", "0", format!("-l{n}")]});
+    let length: Vec<String> = (1..=n).map(|i| format!("l{i}")).collect();
+    model["constraints"] = json!({
+        "coincide": [{"a": format!("joint{n}"), "b": ["0", "0", format!("-({})*cos(beta)", length.join(" + "))]}],
+        "dependent": [format!("a{n}"), format!("b{}", n / 2), format!("b{n}")],
+    });
+    model["linearize"]["point"]["b1"] = json!("beta");
+    model["linearize"]["point"][format!("b{kink}")] = json!("-2*beta");
+    serde_json::to_string_pretty(&model).expect("a JSON value serialises")
+}
+
 /// A serial arm of n revolute joints about the axes z, y, z, y, … (n = 7: the
 /// z y z y z y z arm of issue 14), every position a placement: joint i + 1 sits at
 /// `[0, 0, d_i]` in Kᵢ from joint i, link i's centre of mass at `[cx_i, cy_i, cz_i]` in

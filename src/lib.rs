@@ -310,7 +310,9 @@ fn derive_on_intermediates(
         progress("constraints");
     }
     let s = out.kinematics.symbols.clone();
-    let reduced = intermediates::constrained::derive(&model, &mut out.tape, &s, &out.eom).map_err(inconsistent)?;
+    let reduced = intermediates::constrained::derive(&model, &mut out).map_err(inconsistent)?;
+    // The entries a constrained linear model is written in (its reference's values).
+    let mut reference_entries = Vec::new();
     let linearized = match (&model.linearize, &reduced) {
         (None, _) => None,
         (Some(lin), None) => {
@@ -319,15 +321,19 @@ fn derive_on_intermediates(
         }
         (Some(lin), Some(r)) => {
             progress("linearization");
-            Some(intermediates::linear::constrained(&model, &out.tape, &s, r, lin).map_err(inconsistent)?)
+            let (l, named) = intermediates::linear::constrained(&model, &out.tape, &s, r, lin).map_err(inconsistent)?;
+            reference_entries = named.entries().map(|(n, d)| (n.to_string(), d.clone())).collect();
+            Some(l)
         }
     };
+    let intermediates: Vec<(String, symbolica::atom::Atom)> =
+        out.tape.entries().map(|(n, d)| (n.to_string(), d.clone())).chain(reference_entries).collect();
     let numeric = linearized.as_ref().map(|l| {
         progress("state space");
-        state_space::derive(&model, l, options.dt)
+        state_space::derive_on(&model, &intermediates, l, options.dt)
     });
-    let warnings = diagnostics::check_on(&model, &out.energies, &out.eom, linearized.as_ref(), &out.tape);
-    let intermediates = out.tape.entries().map(|(n, d)| (n.to_string(), d.clone())).collect();
+    let warnings =
+        diagnostics::check_on(&model, &out.energies, &out.eom, linearized.as_ref(), &out.tape, &intermediates);
     Ok(Derivation {
         model,
         kinematics: out.kinematics,

@@ -1009,3 +1009,127 @@ fn every_constrained_example_on_intermediates_equals_its_closed_forms() {
         both_routes_agree(&m, &q0, name);
     }
 }
+
+/// The example `name` with its `constraints` replaced by `geometric`, and `points` added.
+fn restated(name: &str, points: serde_json::Value, geometric: serde_json::Value) -> Model {
+    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(format!("examples/constrained/{name}.json"));
+    let mut j: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(p).unwrap()).unwrap();
+    j["name"] = serde_json::json!(format!("{name}_restated"));
+    if let Some(extra) = points.as_object() {
+        let points = j.as_object_mut().unwrap().entry("points").or_insert(serde_json::json!({}));
+        for (k, v) in extra {
+            points[k] = v.clone();
+        }
+    }
+    j["constraints"] = geometric;
+    model::from_str(&j.to_string()).unwrap_or_else(|e| panic!("{name}: {e}"))
+}
+
+/// T, τ, the bias, M_r, h_r, Q_r and the generalized constraint force Aᵀν: what does
+/// not depend on how the rows are written (rows that differ by a regular combination
+/// give other A and ν, the same Aᵀν).
+fn row_independent_outputs(r: &Reduced) -> Vec<Atom> {
+    let mut out: Vec<Atom> = r.t.iter().flatten().cloned().collect();
+    out.extend(r.tau.iter().cloned());
+    out.extend(r.bias.iter().cloned());
+    out.extend(r.mass_matrix.iter().flatten().cloned());
+    out.extend(r.h.iter().cloned());
+    out.extend(r.q.iter().cloned());
+    let f = r.t.len();
+    for j in 0..f {
+        out.push(cas::sum(r.jacobian.iter().zip(&r.forces).map(|(row, nu)| &row[j] * nu).collect()));
+    }
+    out
+}
+
+/// `geometric` (on both routes) against `strings` (expanded) at random states near q0.
+fn same_constrained_motion(strings: &Model, geometric: &Model, q0: &[f64]) {
+    use eomgen::evaluator::Evaluator;
+    let what = &geometric.name;
+    let reference = derive(strings.clone());
+    let expected = Evaluator::new(&reference, &row_independent_outputs(reduced(&reference))).unwrap();
+    for form in [eomgen::Form::Expanded, eomgen::Form::Intermediates] {
+        let d = eomgen::derive(geometric.clone(), &eomgen::Options { form, ..Default::default() })
+            .unwrap_or_else(|e| panic!("{what} ({form:?}): {e}"));
+        let got = Evaluator::new(&d, &row_independent_outputs(reduced(&d))).unwrap();
+        let layout = &expected.layout;
+        let mut rng = Rng::new(7);
+        for _ in 0..4 {
+            let mut slots = layout.defaults(strings);
+            for i in 0..strings.coordinates.len() {
+                slots[layout.q(i)] = q0[i] + 0.3 * rng.uniform(-1.0, 1.0);
+                slots[layout.qd(i)] = rng.uniform(-1.0, 1.0);
+                slots[layout.qdd(i)] = rng.uniform(-1.0, 1.0);
+            }
+            for k in 0..strings.inputs.len() {
+                slots[layout.u(k)] = rng.uniform(-1.0, 1.0);
+            }
+            let (a, b) = (expected.values(&slots), got.values(&slots));
+            assert_eq!(a.len(), b.len(), "{what} ({form:?})");
+            for (i, (x, y)) in a.iter().zip(&b).enumerate() {
+                assert!(close(*x, *y, 1e-10), "{what} ({form:?}): output {i}: strings {x}, geometric {y}");
+            }
+        }
+    }
+}
+
+/// Issue 24: the notes' rolling wheel and SymPy's rolling disc with `rolling`, the
+/// four-bar and the slider-crank with `coincide`, against their string forms. The
+/// wheel's and the disc's contact rows hold identically (their heights are no
+/// coordinates) and are left out.
+#[test]
+fn constraints_stated_geometrically_equal_their_string_forms() {
+    let none = serde_json::json!({});
+    let wheel = restated(
+        "rolling_wheel",
+        none.clone(),
+        serde_json::json!({"rolling": [{"body": "wheel", "axis": "y", "radius": "R"}], "dependent": ["x_dot", "y_dot"]}),
+    );
+    same_constrained_motion(&constrained("rolling_wheel"), &wheel, &[0.1, -0.2, 0.3, 0.4]);
+    let disc = restated(
+        "rolling_disc",
+        none.clone(),
+        serde_json::json!({"rolling": [{"body": "disc", "axis": "y", "radius": "r"}], "dependent": ["x_dot", "y_dot"]}),
+    );
+    same_constrained_motion(&constrained("rolling_disc"), &disc, &[0.1, -0.2, 0.3, 0.2, 0.5]);
+    let four_bar = restated(
+        "four_bar",
+        serde_json::json!({
+            "coupler_end": {"from": "coupler", "in": "coupler", "offset": ["l3/2", "0", "0"]},
+            "rocker_end": {"from": "rocker", "in": "rocker", "offset": ["l4/2", "0", "0"]}
+        }),
+        serde_json::json!({"coincide": [{"a": "coupler_end", "b": "rocker_end", "components": ["x", "y"]}], "dependent": ["theta3", "theta4"]}),
+    );
+    same_constrained_motion(&constrained("four_bar"), &four_bar, &[1.0, 0.4, 1.5]);
+    let slider_crank = restated(
+        "slider_crank",
+        serde_json::json!({"rod_end": {"from": "rod", "in": "rod", "offset": ["l/2", "0", "0"]}}),
+        serde_json::json!({"coincide": [{"a": "rod_end", "b": "slider", "components": ["x", "y"]}], "dependent": ["psi", "s"]}),
+    );
+    same_constrained_motion(&constrained("slider_crank"), &slider_crank, &[1.0, 0.3, 0.35]);
+}
+
+/// A Chaplygin sleigh: the knife edge at `a` ahead of the centre along the body's x
+/// axis slides only along that axis, as `velocity` and as the string
+/// −ẋ sin θ + ẏ cos θ + a θ̇ = 0.
+#[test]
+fn a_velocity_constraint_equals_its_string_form() {
+    let sleigh = |constraints: &str| {
+        common::model(&format!(
+            r#"{{"name": "sleigh", "coordinates": ["x", "y", "theta"],
+                "parameters": {{"m": 2.0, "J": 0.3, "a": 0.4, "k": 1.5}}, "inputs": ["F"],
+                "frames": {{"K": {{"rotation": [["z", "theta"]]}}}},
+                "points": {{"edge": {{"from": "body", "in": "K", "offset": ["a", "0", "0"]}}}},
+                "bodies": [{{"name": "body", "mass": "m", "position": ["x", "y", "0"], "frame": "K",
+                             "inertia": [["J", "0", "0"], ["0", "J", "0"], ["0", "0", "J"]]}}],
+                "potential": ["1/2*k*(x^2 + y^2)"],
+                "forces": [{{"force": ["F*cos(theta)", "F*sin(theta)", "0"], "body": "body"}}],
+                "constraints": {constraints}}}"#
+        ))
+    };
+    let strings =
+        sleigh(r#"{"nonholonomic": ["-x_dot*sin(theta) + y_dot*cos(theta) + a*theta_dot"], "dependent": ["y_dot"]}"#);
+    let geometric =
+        sleigh(r#"{"velocity": [{"point": "edge", "direction": ["0", "1", "0"], "in": "K"}], "dependent": ["y_dot"]}"#);
+    same_constrained_motion(&strings, &geometric, &[0.3, -0.2, 0.7]);
+}

@@ -14,6 +14,8 @@
 //! every dependent velocity replaced by T q̇_i + τ. The multipliers ν = (λ, μ) follow
 //! from the dependent rows, A_dᵀ ν = (M q̈ + h − Q)_d.
 
+pub(crate) mod rows;
+
 use symbolica::atom::Atom;
 
 use crate::cas;
@@ -79,7 +81,29 @@ pub fn derive(m: &Model, k: &Kinematics, eom: &Eom) -> Result<Option<Reduced>, V
         return Err(problems);
     }
     let (dependent_index, independent_index, holonomic_dependent) = indices(s, &c.dependent);
-    let (jacobian, a) = velocity_form(s, &holonomic, &nonholonomic);
+    let generated = rows::rows(m, s, &mut Closed { m, k });
+    let mut holonomic = holonomic;
+    let mut nonholonomic = nonholonomic;
+    let phi: Vec<Atom> = generated.holonomic.iter().map(|(x, _)| simplify(x)).collect();
+    let zero = vanishing_rows(m, s, &[], &phi);
+    let vanishing: Vec<String> = zero.iter().map(|&i| generated.holonomic[i].1.clone()).collect();
+    holonomic.extend(phi.iter().enumerate().filter(|(i, _)| !zero.contains(i)).map(|(_, x)| x.clone()));
+    let mut problems = check_counts(m, holonomic.len(), &holonomic_dependent, &vanishing);
+    let paths: Vec<String> = generated.holonomic.iter().map(|(_, p)| p.clone()).collect();
+    let at_reference: Vec<Atom> = generated.holonomic.iter().map(|(x, _)| x.clone()).collect();
+    let velocity_rows: Vec<Atom> = generated.nonholonomic.iter().map(|(r, _)| rows::psi(s, r)).collect();
+    problems.extend(check_generated_reference(m, &[], &at_reference, &paths));
+    let psi_paths: Vec<String> = generated.nonholonomic.iter().map(|(_, p)| p.clone()).collect();
+    problems.extend(check_generated_reference(m, &[], &velocity_rows, &psi_paths));
+    if !problems.is_empty() {
+        return Err(problems);
+    }
+    let (mut jacobian, mut a) = velocity_form(s, &holonomic, &nonholonomic);
+    for ((row, rest), _) in &generated.nonholonomic {
+        jacobian.push(row.iter().map(simplify).collect());
+        a.push(simplify(rest));
+    }
+    nonholonomic.extend(velocity_rows.iter().map(simplify));
     let a_d: Matrix = jacobian.iter().map(|r| dependent_index.iter().map(|&j| r[j].clone()).collect()).collect();
     check_regular(m, &a_d)?;
     let inv = inverse(&a_d).ok_or_else(|| vec![singular_everywhere(m)])?;
@@ -106,6 +130,148 @@ pub fn derive(m: &Model, k: &Kinematics, eom: &Eom) -> Result<Option<Reduced>, V
         q,
         forces,
     }))
+}
+
+/// The closed-form kinematics of the expanded route, for [`rows::rows`].
+struct Closed<'a> {
+    m: &'a Model,
+    k: &'a Kinematics,
+}
+
+fn columns(j: &Matrix) -> Vec<crate::kinematics::V3> {
+    let f = j.first().map_or(0, Vec::len);
+    (0..f).map(|c| [j[0][c].clone(), j[1][c].clone(), j[2][c].clone()]).collect()
+}
+
+impl rows::Geometry for Closed<'_> {
+    fn point(
+        &mut self,
+        site: crate::model::Site,
+    ) -> (crate::kinematics::V3, Vec<crate::kinematics::V3>, crate::kinematics::V3) {
+        let s = &self.k.symbols;
+        match site {
+            crate::model::Site::Body(i) => {
+                let p = &self.k.bodies[i].point;
+                (p.position.clone(), columns(&p.jacobian), p.jacobian_t.clone())
+            }
+            crate::model::Site::Point(i) => {
+                let r = self.m.flatten(&self.m.points[i].position).map(|e| cas::expand(&cas::to_atom(&e)));
+                let j = s.q.iter().map(|q| r.clone().map(|x| simplify(&cas::d(&x, q)))).collect();
+                let jt = r.clone().map(|x| simplify(&cas::d(&x, &s.t)));
+                (r, j, jt)
+            }
+        }
+    }
+
+    fn frame(&mut self, frame: usize) -> (crate::kinematics::M3, Vec<crate::kinematics::V3>, crate::kinematics::V3) {
+        let s = &self.k.symbols;
+        let r = &self.k.frames[frame];
+        let zero: Vec<(String, Atom)> = s.qd.iter().map(|v| (v.clone(), Atom::new())).collect();
+        (r.a_ik.clone(), columns(&r.jacobian), r.omega.clone().map(|w| simplify(&cas::subs(&w, &zero))))
+    }
+
+    fn name(&mut self, a: Atom, _name: &str) -> Atom {
+        simplify(&a)
+    }
+}
+
+/// One dependent coordinate per holonomic row that remains, the rows of `rolling`
+/// that hold identically (`vanishing`: an upright wheel whose height is no coordinate)
+/// left out.
+pub(crate) fn check_counts(m: &Model, rows: usize, dependent: &[usize], vanishing: &[String]) -> Vec<Problem> {
+    if rows == dependent.len() {
+        return Vec::new();
+    }
+    let why = if vanishing.is_empty() {
+        String::new()
+    } else {
+        format!(
+            " (the rows {} hold identically and are left out)",
+            vanishing.iter().map(|p| format!("`{p}`")).collect::<Vec<_>>().join(", ")
+        )
+    };
+    let _ = m;
+    vec![Problem::new(
+        "constraints.dependent",
+        format!("{} dependent coordinates for {rows} holonomic rows{why}", dependent.len()),
+    )
+    .hint("name one dependent coordinate per holonomic row that constrains the coordinates")]
+}
+
+/// Problems of a linearization reference that violates a generated row at t = 0;
+/// `entries` are the named intermediates the rows are written in.
+pub(crate) fn check_generated_reference(
+    m: &Model,
+    entries: &[(String, Atom)],
+    rows: &[Atom],
+    paths: &[String],
+) -> Vec<Problem> {
+    let Some(env) = reference_env(m) else { return vec![] };
+    if rows.is_empty() {
+        return vec![];
+    }
+    let Ok(ev) = crate::evaluator::Evaluator::for_model(m, entries, rows) else { return vec![] };
+    let values = ev.values(&slots(&ev.layout, m, &env));
+    values
+        .iter()
+        .zip(paths)
+        .filter(|(v, _)| v.is_nan() || v.abs() > 1e-9)
+        .map(|(v, path)| {
+            Problem::new(
+                "linearize.point",
+                format!("the reference violates the constraint `{path}`: its value is {v} at t = 0, not 0"),
+            )
+            .hint("give a reference point (and motion) on which every constraint holds")
+        })
+        .collect()
+}
+
+/// The generated holonomic rows that vanish, with their gradients, at every sample
+/// state near q = 0 (an upright wheel's contact when its height is no coordinate; a
+/// leaning disc's, √(1 − sin²) = cos, for leans below a right angle).
+pub(crate) fn vanishing_rows(m: &Model, s: &Symbols, entries: &[(String, Atom)], phi: &[Atom]) -> Vec<usize> {
+    if phi.is_empty() {
+        return Vec::new();
+    }
+    let Ok(ev) = crate::evaluator::Evaluator::for_model(m, entries, phi) else { return Vec::new() };
+    let wrt: Vec<usize> = (0..s.dof()).map(|j| ev.layout.q(j)).chain([ev.layout.t()]).collect();
+    let mut zero = vec![true; phi.len()];
+    for env in small_states(m) {
+        let (v, jac) = ev.jacobian(&slots(&ev.layout, m, &env), &wrt);
+        for (i, z) in zero.iter_mut().enumerate() {
+            let grad = &jac[i * wrt.len()..(i + 1) * wrt.len()];
+            *z &= v[i].abs() < 1e-12 && grad.iter().all(|g| g.abs() < 1e-12);
+        }
+    }
+    (0..phi.len()).filter(|&i| zero[i]).collect()
+}
+
+/// Pseudo-random fixed states with every coordinate in [−0.5, 0.5], t in [0, 1].
+fn small_states(m: &Model) -> Vec<Env> {
+    let mut x: u64 = 0x2545_f491_4f6c_dd1d;
+    (0..4)
+        .map(|_| {
+            let mut env = Env::defaults(m);
+            for name in m.coordinates.iter().chain(std::iter::once(&m.time)) {
+                x = x.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1_442_695_040_888_963_407);
+                let u = (x >> 11) as f64 / (1u64 << 53) as f64;
+                env.set(name, if *name == m.time { u } else { u - 0.5 });
+            }
+            env
+        })
+        .collect()
+}
+
+/// Slot values of a state of [`sample_states`] or [`reference_env`].
+pub(crate) fn slots(layout: &crate::evaluator::Layout, m: &Model, env: &Env) -> Vec<f64> {
+    let mut v = layout.defaults(m);
+    let velocities = m.coordinates.iter().map(|q| Model::velocity(q));
+    for name in m.coordinates.iter().cloned().chain(velocities).chain([m.time.clone()]) {
+        if let (Some(i), Some(x)) = (layout.slot(&name), env.get(&name)) {
+            v[i] = x;
+        }
+    }
+    v
 }
 
 /// The indices of the dependent velocities, of the independent velocities and of the

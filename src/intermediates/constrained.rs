@@ -19,27 +19,58 @@ use std::collections::HashMap;
 
 use symbolica::atom::{Atom, Symbol};
 
+use super::mechanics::Output;
 use super::tape::Tape;
 use crate::cas;
-use crate::constraints::{self, Reduced};
-use crate::evaluator::{Evaluator, Layout};
-use crate::kinematics::{Matrix, Symbols};
-use crate::lagrange::Eom;
-use crate::model::{Model, Problem};
+use crate::constraints::{self, rows, Reduced};
+use crate::evaluator::Evaluator;
+use crate::kinematics::{Matrix, Symbols, M3, V3};
+use crate::model::{Model, Problem, Site};
 
 /// The reduced equations of `m` on `tape` (which gains the entries of the reduction);
 /// `None` for a model without constraints.
-pub fn derive(m: &Model, tape: &mut Tape, s: &Symbols, eom: &Eom) -> Result<Option<Reduced>, Vec<Problem>> {
+pub fn derive(m: &Model, out: &mut Output) -> Result<Option<Reduced>, Vec<Problem>> {
     let Some(c) = &m.constraints else { return Ok(None) };
+    let s = &out.kinematics.symbols.clone();
+    let eom = &out.eom;
+    let tape = &mut out.tape;
     let f = s.dof();
-    let holonomic: Vec<Atom> = c.holonomic.iter().map(cas::to_atom).collect();
-    let nonholonomic: Vec<Atom> = c.nonholonomic.iter().map(cas::to_atom).collect();
+    let mut holonomic: Vec<Atom> = c.holonomic.iter().map(cas::to_atom).collect();
+    let mut nonholonomic: Vec<Atom> = c.nonholonomic.iter().map(cas::to_atom).collect();
     let problems = constraints::nonlinear(s, &nonholonomic, &c.nonholonomic);
     if !problems.is_empty() {
         return Err(problems);
     }
     let (dependent_index, independent_index, holonomic_dependent) = constraints::indices(s, &c.dependent);
-    let (jacobian, a) = velocity_form(tape, s, &holonomic, &nonholonomic);
+    let generated =
+        rows::rows(m, s, &mut OnTape { tape, sites: &out.sites, frames: &out.frames, points: m.points.len() });
+    let entries: Vec<(String, Atom)> = tape.entries().map(|(n, d)| (n.to_string(), d.clone())).collect();
+    let phi: Vec<Atom> = generated.holonomic.iter().map(|(x, _)| x.clone()).collect();
+    let phi_paths: Vec<String> = generated.holonomic.iter().map(|(_, p)| p.clone()).collect();
+    let psi: Vec<Atom> = generated.nonholonomic.iter().map(|(r, _)| rows::psi(s, r)).collect();
+    let psi_paths: Vec<String> = generated.nonholonomic.iter().map(|(_, p)| p.clone()).collect();
+    let vanishing = constraints::vanishing_rows(m, s, &entries, &phi);
+    let mut problems = Vec::new();
+    for (i, x) in phi.iter().enumerate() {
+        if !vanishing.contains(&i) {
+            holonomic.push(x.clone());
+        }
+    }
+    let vanishing_paths: Vec<String> = vanishing.iter().map(|&i| phi_paths[i].clone()).collect();
+    problems.extend(constraints::check_counts(m, holonomic.len(), &holonomic_dependent, &vanishing_paths));
+    problems.extend(constraints::check_generated_reference(m, &entries, &phi, &phi_paths));
+    problems.extend(constraints::check_generated_reference(m, &entries, &psi, &psi_paths));
+    if !problems.is_empty() {
+        return Err(problems);
+    }
+    let (mut jacobian, mut a) = velocity_form(tape, s, &holonomic, &nonholonomic);
+    let h = holonomic.len();
+    for (i, ((row, rest), _)) in generated.nonholonomic.iter().enumerate() {
+        let r = h + nonholonomic.len() + i;
+        jacobian.push(row.iter().zip(&s.q).map(|(x, q)| tape.bind(x.clone(), &format!("A{r}_{q}"))).collect());
+        a.push(tape.bind(rest.clone(), &format!("a{r}")));
+    }
+    nonholonomic.extend(psi);
     let gamma = acceleration_bias(tape, s, &jacobian, &a);
     let a_d: Matrix = jacobian.iter().map(|r| dependent_index.iter().map(|&j| r[j].clone()).collect()).collect();
     let pivots = numeric_pivots(m, tape, s, &a_d)?;
@@ -147,6 +178,31 @@ pub fn derive(m: &Model, tape: &mut Tape, s: &Symbols, eom: &Eom) -> Result<Opti
     }))
 }
 
+/// The kinematics on the list, for [`rows::rows`].
+struct OnTape<'a> {
+    tape: &'a mut Tape,
+    sites: &'a [(V3, Vec<V3>, V3)],
+    frames: &'a [(M3, Vec<V3>, V3)],
+    points: usize,
+}
+
+impl rows::Geometry for OnTape<'_> {
+    fn point(&mut self, site: Site) -> (V3, Vec<V3>, V3) {
+        match site {
+            Site::Point(i) => self.sites[i].clone(),
+            Site::Body(i) => self.sites[self.points + i].clone(),
+        }
+    }
+
+    fn frame(&mut self, frame: usize) -> (M3, Vec<V3>, V3) {
+        self.frames[frame].clone()
+    }
+
+    fn name(&mut self, a: Atom, name: &str) -> Atom {
+        self.tape.bind(a, name)
+    }
+}
+
 /// A = [Φ_q; Ψ_q̇] and a = [Φ_t; Ψ(q̇ = 0)] through the list, non-trivial entries named.
 fn velocity_form(tape: &mut Tape, s: &Symbols, phi: &[Atom], psi: &[Atom]) -> (Matrix, Vec<Atom>) {
     let f = s.dof();
@@ -197,20 +253,6 @@ fn acceleration_bias(tape: &mut Tape, s: &Symbols, jac: &Matrix, a: &[Atom]) -> 
         .collect()
 }
 
-/// Slot values of a state of [`constraints::sample_states`] or the reference.
-fn slots(layout: &Layout, m: &Model, env: &crate::eval::Env) -> Vec<f64> {
-    let mut v = layout.defaults(m);
-    for name in m.coordinates.iter().map(String::clone).chain(m.coordinates.iter().map(|q| Model::velocity(q))) {
-        if let (Some(i), Some(x)) = (layout.slot(&name), env.get(&name)) {
-            v[i] = x;
-        }
-    }
-    if let (Some(i), Some(x)) = (layout.slot(&m.time), env.get(&m.time)) {
-        v[i] = x;
-    }
-    v
-}
-
 /// The row order of a partially pivoted elimination of A_d at the reference (else at
 /// the first sample state); errors where A_d is singular at every sample state or at
 /// the reference.
@@ -222,7 +264,7 @@ fn numeric_pivots(m: &Model, tape: &Tape, s: &Symbols, a_d: &Matrix) -> Result<V
     let ev = Evaluator::for_model(m, &entries, &flat)
         .map_err(|e| vec![Problem::new("constraints", format!("the constraint Jacobian cannot be evaluated: {e}"))])?;
     let values = |env: &crate::eval::Env| -> nalgebra::DMatrix<f64> {
-        let v = ev.values(&slots(&ev.layout, m, env));
+        let v = ev.values(&constraints::slots(&ev.layout, m, env));
         nalgebra::DMatrix::from_row_slice(k, k, &v)
     };
     let regular = |x: &nalgebra::DMatrix<f64>| {

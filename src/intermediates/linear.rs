@@ -38,6 +38,17 @@ impl<'a> Reference<'a> {
     /// The entries of `tape` at the reference q, q̇, q̈ and inputs (expressions in t and
     /// the parameters).
     pub fn new(model: &Model, tape: &'a Tape, s: &Symbols, at: &Values) -> Reference<'a> {
+        let mut r = Reference::start(model, tape, s, at);
+        for (name, def) in tape.entries() {
+            let d = r.dual(def);
+            r.values.insert(cas::symbol(name), d.value.clone());
+            r.duals.push(d);
+        }
+        r
+    }
+
+    /// The reference's values of the model's symbols, no entry evaluated yet.
+    fn start(model: &Model, tape: &'a Tape, s: &Symbols, at: &Values) -> Reference<'a> {
         let f = s.dof();
         let mut values = HashMap::new();
         let mut vars = HashMap::new();
@@ -52,11 +63,28 @@ impl<'a> Reference<'a> {
             values.insert(cas::symbol(u), r.clone());
             vars.insert(cas::symbol(u), 2 * f + k);
         }
-        let mut r = Reference { tape, values, vars, duals: Vec::with_capacity(tape.len()) };
+        Reference { tape, values, vars, duals: Vec::with_capacity(tape.len()) }
+    }
+
+    /// [`Reference::new`] with every value and partial derivative of an entry itself an
+    /// entry of `named` (suffix `_r`), so that nothing is expanded: for references at
+    /// which the values are long expressions in the parameters (a constrained mechanism
+    /// off its zero configuration).
+    pub fn named(model: &Model, tape: &'a Tape, s: &Symbols, at: &Values, named: &mut Tape) -> Reference<'a> {
+        let mut r = Reference::start(model, tape, s, at);
+        let var_names: Vec<String> = s.q.iter().chain(&s.qd).chain(&model.inputs).cloned().collect();
         for (name, def) in tape.entries() {
             let d = r.dual(def);
-            r.values.insert(cas::symbol(name), d.value.clone());
-            r.duals.push(d);
+            let value = named.bind(d.value, &format!("{name}_r"));
+            let mut keys: Vec<usize> = d.tangent.keys().copied().collect();
+            keys.sort_unstable();
+            let tangent = keys
+                .into_iter()
+                .map(|k| (k, named.bind(d.tangent[&k].clone(), &format!("d{name}_d{}_r", var_names[k]))))
+                .filter(|(_, t)| !t.is_zero())
+                .collect();
+            r.values.insert(cas::symbol(name), value.clone());
+            r.duals.push(Dual { value, tangent });
         }
         r
     }
@@ -112,19 +140,51 @@ pub struct Values {
     pub inputs: Vec<Atom>,
 }
 
-/// The linear model of reduced equations `r` on `tape` (constraints on intermediates).
+/// The linear model of reduced equations `r` on `tape` (constraints on intermediates),
+/// and the list of the reference's values and partial derivatives that it is written in
+/// (to be appended to `tape`'s entries).
 pub fn constrained(
     model: &Model,
     tape: &Tape,
     s: &Symbols,
     r: &crate::constraints::Reduced,
     lin: &Linearize,
-) -> Result<Linearized, Vec<crate::model::Problem>> {
+) -> Result<(Linearized, Tape), Vec<crate::model::Problem>> {
     let (q, inputs, qd, qdd) = linearize::reference_trajectory(lin, &s.t);
-    let reference = Reference::new(model, tape, s, &Values { q, qd, qdd, inputs });
+    let taken = tape.entries().map(|(n, _)| n.to_string()).chain(model.parameters.iter().map(|(n, _)| n.clone()));
+    let mut named = Tape::new(s, taken.chain(model.inputs.iter().cloned()));
+    let reference = Reference::named(model, tape, s, &Values { q, qd, qdd, inputs }, &mut named);
     let here = |a: &Atom| reference.value(a);
     let deriv = |a: &Atom, v: &str| reference.partial(a, v);
-    linearize::constrained::derive_with(model, s, r, lin, &here, &deriv)
+    let mut l = linearize::constrained::derive_with(model, s, r, lin, &here, &deriv)?;
+    drop(reference);
+    numeric_residual(model, tape, &named, &mut l);
+    Ok((l, named))
+}
+
+/// The residual of a linear model written in named entries is judged by its value at
+/// the parameters' defaults (and t = 0), not by its form: the warning of
+/// [`linearize::warnings`] is kept, with the values, only where they are not zero.
+fn numeric_residual(model: &Model, tape: &Tape, named: &Tape, l: &mut Linearized) {
+    let Some(i) = l.warnings.iter().position(|w| w.contains("residual M q̈_r + h − Q")) else { return };
+    let entries: Vec<(String, Atom)> =
+        tape.entries().chain(named.entries()).map(|(n, d)| (n.to_string(), d.clone())).collect();
+    let Ok(ev) = crate::evaluator::Evaluator::for_model(model, &entries, &l.residual) else { return };
+    let values = ev.values(&ev.layout.defaults(model));
+    let rows = l.constrained.as_ref().map_or(&l.coordinates, |c| &c.velocities);
+    let nonzero: Vec<String> = values
+        .iter()
+        .enumerate()
+        .filter(|(_, v)| !(v.abs() <= 1e-9))
+        .map(|(k, v)| format!("{}: {v:.6e}", rows[k]))
+        .collect();
+    if nonzero.is_empty() {
+        l.warnings.remove(i);
+    } else {
+        let head = l.warnings[i].split(';').next().unwrap_or_default().to_string();
+        l.warnings[i] =
+            format!("{head}; residual M q̈_r + h − Q ≠ 0 at the parameters' defaults ({})", nonzero.join("; "));
+    }
 }
 
 /// The linear model about `lin`, from M, h, Q on the intermediates of `tape`.

@@ -69,6 +69,11 @@ pub struct Output {
     pub energies: Energies,
     /// M, h, Q, in intermediates.
     pub eom: Eom,
+    /// Of each point of `points`, then of each body's centre of mass: r, the columns
+    /// ∂r/∂q_j and ∂r/∂t (for the constraints stated geometrically).
+    pub sites: Vec<(V3, Vec<V3>, V3)>,
+    /// Of each frame: A_IK, the columns ∂(I ω)/∂q̇_j and I ω at q̇ = 0.
+    pub frames: Vec<(M3, Vec<V3>, V3)>,
 }
 
 /// A frame's quantities.
@@ -396,7 +401,19 @@ pub fn derive(m: &Model, k_matrix: bool) -> Output {
         })
         .collect();
     let tape = e.tape;
-    Output { tape, kinematics: kin, eom: Eom { mass_matrix, h, q: qv }, energies }
+    let site_kinematics = sites.points.iter().chain(&sites.bodies).map(|p| {
+        let p = p.as_ref().expect("every position is placed");
+        (p.r.clone(), p.j.clone(), p.jt.clone())
+    });
+    let frame_kinematics = frames.iter().map(|fr| (fr.a.clone(), fr.jr_i.clone(), fr.wt_i.clone())).collect();
+    Output {
+        tape,
+        kinematics: kin,
+        eom: Eom { mass_matrix, h, q: qv },
+        energies,
+        sites: site_kinematics.collect(),
+        frames: frame_kinematics,
+    }
 }
 
 /// The points and bodies placed so far.

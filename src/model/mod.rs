@@ -84,6 +84,76 @@ pub struct Constraints {
     /// The dependent names: coordinates (one per holonomic constraint) and velocities
     /// (one per nonholonomic constraint), in file order.
     pub dependent: Vec<String>,
+    /// Points that coincide (Addition round 3), each some holonomic rows.
+    pub coincide: Vec<Coincide>,
+    /// Wheels rolling on planes: one holonomic and two nonholonomic rows each.
+    pub rolling: Vec<Rolling>,
+    /// Velocity components that vanish: one nonholonomic row each.
+    pub velocity: Vec<VelocityConstraint>,
+}
+
+impl Constraints {
+    /// The number of holonomic rows: the strings, then `coincide`, then `rolling`.
+    pub fn holonomic_rows(&self) -> usize {
+        self.holonomic.len() + self.coincide.iter().map(|c| c.components.len()).sum::<usize>() + self.rolling.len()
+    }
+
+    /// The number of nonholonomic rows: the strings, then `rolling`, then `velocity`.
+    pub fn nonholonomic_rows(&self) -> usize {
+        self.nonholonomic.len() + 2 * self.rolling.len() + self.velocity.len()
+    }
+}
+
+/// What a point coincides with.
+#[derive(Clone, Debug)]
+pub enum Target {
+    /// Another point or a body's centre of mass.
+    Site(Site),
+    /// A position, three inertial expressions in q and t.
+    Position(Vec3),
+}
+
+/// `constraints.coincide[i]`: (r_a − r_b) in frame `frame` vanishes in `components`.
+#[derive(Clone, Debug)]
+pub struct Coincide {
+    /// The point a.
+    pub a: Site,
+    /// Point b or a position.
+    pub b: Target,
+    /// The frame K of the components (`None`: inertial).
+    pub frame: Option<usize>,
+    /// The components (0, 1, 2 for x, y, z), in the order written.
+    pub components: Vec<usize>,
+}
+
+/// `constraints.rolling[i]`: a disc (or torus) rolling without slipping on a plane.
+#[derive(Clone, Debug)]
+pub struct Rolling {
+    /// The wheel, a body with a frame.
+    pub body: usize,
+    /// Its symmetry axis in the body's frame.
+    pub axis: Axis,
+    /// The rim's radius.
+    pub radius: Expr,
+    /// The tube radius of a torus (0 for a thin disc).
+    pub tube: Expr,
+    /// The plane's unit normal n (inertial components).
+    pub normal: Vec3,
+    /// The plane n·r = height.
+    pub height: Expr,
+    /// The name of the contact point, if given.
+    pub contact: Option<String>,
+}
+
+/// `constraints.velocity[i]`: v_P · (A_IK d) = 0.
+#[derive(Clone, Debug)]
+pub struct VelocityConstraint {
+    /// The point P.
+    pub point: Site,
+    /// The direction d in frame `frame`'s components.
+    pub direction: Vec3,
+    /// The frame (`None`: inertial).
+    pub frame: Option<usize>,
 }
 
 impl Model {

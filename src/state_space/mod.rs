@@ -41,11 +41,16 @@ pub struct Numeric {
 /// Evaluates a symbolic matrix with the values of `env`, by the compiled evaluator
 /// ([`crate::evaluator::Program`]); NaN where an entry has no value.
 pub fn evaluate(env: &Env, m: &Matrix) -> DMatrix<f64> {
+    evaluate_on(env, &[], m)
+}
+
+/// [`evaluate`] of a matrix written in named intermediates (each an [`Expr`]).
+pub fn evaluate_on(env: &Env, intermediates: &[(String, Expr)], m: &Matrix) -> DMatrix<f64> {
     let rows = m.len();
     let cols = m.first().map_or(0, Vec::len);
     let symbols: HashMap<String, Source> = env.0.iter().map(|(k, v)| (k.clone(), Source::Const(*v))).collect();
     let exprs: Vec<Expr> = m.iter().flatten().map(cas::to_expr).collect();
-    match Program::compile(&exprs, &symbols) {
+    match Program::compile_on(intermediates, &exprs, &symbols) {
         Ok(p) => {
             let mut out = vec![0.0; exprs.len()];
             p.eval(&[], &mut out);
@@ -58,8 +63,19 @@ pub fn evaluate(env: &Env, m: &Matrix) -> DMatrix<f64> {
 
 /// The numeric section for a linearization; `dt` adds the discrete-time matrices.
 pub fn derive(model: &Model, l: &Linearized, dt: Option<f64>) -> Numeric {
+    derive_on(model, &[], l, dt)
+}
+
+/// [`derive`] of a linear model written in the named `intermediates`.
+pub fn derive_on(
+    model: &Model,
+    intermediates: &[(String, symbolica::atom::Atom)],
+    l: &Linearized,
+    dt: Option<f64>,
+) -> Numeric {
     let env = Env::defaults(model);
-    let get = |m: &Matrix| evaluate(&env, m);
+    let named: Vec<(String, Expr)> = intermediates.iter().map(|(n, a)| (n.clone(), cas::to_expr(a))).collect();
+    let get = |m: &Matrix| evaluate_on(&env, &named, m);
     let (m, c, g, k, n, f) = (get(&l.m), get(&l.c), get(&l.g), get(&l.k), get(&l.n), get(&l.f));
     let mut warnings = Vec::new();
     let solved = match &l.constrained {

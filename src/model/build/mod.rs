@@ -84,7 +84,7 @@ impl Builder {
         let linearize = self.linearize(&f, &coordinates, &inputs);
         let outputs = self.outputs(&f);
         let latex = self.latex(&f);
-        let constraints = self.constraints(&f, &coordinates);
+        let constraints = self.constraints(&f, &coordinates, &lookup, &frame_names, &bodies);
         Some(Model {
             name: name?,
             description,
