@@ -18,6 +18,23 @@ fn target_dir() -> PathBuf {
 
 const MODELS: [&str; 5] = ["rolling_wheel", "four_bar", "slider_crank", "disc_on_incline", "rolling_disc"];
 
+/// Modules derived on named intermediates (issue 23 item 5): three examples forced onto
+/// that route, and the closed spatial chain of four rods (`generators`), whose Auto form
+/// is that route (here without gravity); module name, model.
+fn tape_models() -> Vec<(String, eomgen::model::Model)> {
+    let mut out = Vec::new();
+    for name in ["four_bar", "slider_crank", "rolling_disc"] {
+        let p = Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("examples/constrained/{name}.json"));
+        out.push((format!("{name}_tape"), eomgen::model::load(&p).unwrap()));
+    }
+    let mut chain: serde_json::Value = serde_json::from_str(&eomgen::generators::closed_spatial_chain(4)).unwrap();
+    // Without gravity the V is not torn down: a smooth motion of the loop, T constant.
+    chain.as_object_mut().unwrap().remove("linearize");
+    chain["gravity"] = serde_json::json!(["0", "0", "0"]);
+    out.push(("closed_chain".to_string(), eomgen::model::from_str(&chain.to_string()).unwrap()));
+    out
+}
+
 const MAIN: &str = r#"
 use nalgebra::SVector;
 use constrained_check::*;
@@ -95,9 +112,16 @@ fn main() {
             + (zd[0] + p.r * 1.5 * 0.4_f64.cos()).abs() + (zd[1] + p.r * 1.5 * 0.4_f64.sin()).abs();
         println!("rolling_wheel closed_form={err:e}");
     }
+    // The same on named intermediates, and the closed spatial chain (V-shaped, moving
+    // slowly: with these dependent names it meets a dead centre, det A_d = 0, after 12 s).
+    simulate!(four_bar_tape, [1.0, 0.5, 1.6], [3.0]);
+    simulate!(slider_crank_tape, [0.4, 0.1, 0.35], [5.0]);
+    simulate!(rolling_disc_tape, [0.0, 0.0, 0.0, 0.3, 0.0], [0.5, 0.0, 6.0]);
+    simulate!(closed_chain, [0.0, 0.3, 0.0, 0.0, 0.0, -0.6, 0.0, 0.0], [0.02, -0.01, 0.01, 0.02, -0.004]);
     // The linear models (column-major A then B).
     linear!(rolling_wheel);
     linear!(slider_crank);
+    linear!(slider_crank_tape);
 }
 "#;
 
@@ -125,6 +149,14 @@ fn build() -> String {
         write_if_changed(&src.join(format!("{name}.rs")), &code);
         lib.push_str(&format!("/// `{name}`.\npub mod {name} {{\n    include!(\"{name}.rs\");\n}}\n"));
     }
+    for (name, m) in tape_models() {
+        let options = eomgen::Options { form: eomgen::Form::Intermediates, ..Default::default() };
+        let d = eomgen::derive(m, &options).unwrap();
+        assert!(!d.intermediates.is_empty(), "{name}: on intermediates");
+        let code = eomgen::emit::rust::module(&eomgen::emit::ir::doc(&d), "test");
+        write_if_changed(&src.join(format!("{name}.rs")), &code);
+        lib.push_str(&format!("/// `{name}`.\npub mod {name} {{\n    include!(\"{name}.rs\");\n}}\n"));
+    }
     write_if_changed(&src.join("lib.rs"), &lib);
     write_if_changed(&src.join("main.rs"), MAIN);
     let cargo = |args: &[&str]| {
@@ -139,7 +171,8 @@ fn build() -> String {
     };
     // Every module a rustfmt fixed point (rustfmt's defaults, as for the other modules).
     write_if_changed(&project_dir().join("rustfmt.toml"), "# defaults\n");
-    for name in MODELS {
+    let tape_names: Vec<String> = tape_models().into_iter().map(|(n, _)| n).collect();
+    for name in MODELS.iter().map(|n| n.to_string()).chain(tape_names) {
         let file = src.join(format!("{name}.rs"));
         let out = Command::new("rustfmt").args(["--edition", "2021", "--check"]).arg(&file).output().unwrap();
         assert!(out.status.success(), "rustfmt --check {name}:\n{}", String::from_utf8_lossy(&out.stdout));
@@ -167,16 +200,29 @@ fn generated_constrained_models_simulate_and_conserve() {
         // Reported: without projection the loop drifts, but stays small over 10 s.
         assert!(value(&out, &free, "drift").is_finite(), "{out}");
     }
+    // On named intermediates (numeric elimination of A_d) the same, and the closed
+    // spatial chain keeps its loop and its energy.
+    for m in ["four_bar_tape", "slider_crank_tape", "closed_chain"] {
+        let proj = format!("{m} projected=true");
+        assert!(value(&out, &proj, "drift") < 1e-8, "{out}");
+        assert!(value(&out, &format!("{m} projected=false"), "energy") < 1e-6, "{out}");
+    }
+    assert!(value(&out, "rolling_disc_tape projected=false", "energy") < 1e-8, "{out}");
+    // The loop moves freely (no gravity, no force): T is constant to rounding.
+    let e0 = value(&out, "closed_chain projected=false", "e0");
+    assert!(value(&out, "closed_chain projected=false", "energy") < 1e-10 * e0, "{out}");
     // SymPy's rolling disc: nonholonomic only, so no drift; the energy is kept by RK4.
     assert!(value(&out, "rolling_disc projected=false", "energy") < 1e-8, "{out}");
     assert!(value(&out, "rolling_disc projected=true", "drift") == 0.0, "{out}");
     assert!(value(&out, "disc_on_incline lambda", "lambda") < 1e-12, "{out}");
     assert!(value(&out, "rolling_wheel closed_form", "closed_form") < 1e-12, "{out}");
     // The generated linear models: A and B equal the derivation's numeric section.
-    for name in ["rolling_wheel", "slider_crank"] {
+    for (name, file) in
+        [("rolling_wheel", "rolling_wheel"), ("slider_crank", "slider_crank"), ("slider_crank_tape", "slider_crank")]
+    {
         let line = out.lines().find(|l| l.starts_with(&format!("{name} linear "))).expect("a linear line");
         let got: Vec<f64> = line.split_whitespace().skip(2).map(|w| w.parse().unwrap()).collect();
-        let p = Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("examples/constrained/{name}.json"));
+        let p = Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("examples/constrained/{file}.json"));
         let d = eomgen::derive(eomgen::model::load(&p).unwrap(), &eomgen::Options::default()).unwrap();
         let (a, b) = d.numeric.as_ref().unwrap().state_space.as_ref().unwrap();
         let want: Vec<f64> = a.iter().chain(b.iter()).copied().collect();
