@@ -490,7 +490,7 @@ pub fn contains(a: &Atom, x: &str) -> bool {
     a.contains_symbol(symbol(x))
 }
 
-/// sin(a), exact where a is a simple multiple of π (see [`trig`]).
+/// sin(a), exact where a is a simple multiple of π (see `trig`).
 pub fn sin(a: &Atom) -> Atom {
     trig(true, a)
 }

@@ -235,9 +235,9 @@ pub struct Frf {
     pub inputs: Vec<String>,
     /// Output names.
     pub outputs: Vec<String>,
-    /// |H|, [output][input][frequency].
+    /// |H|, `[output][input][frequency]`.
     pub magnitude: Vec<Vec<Vec<f64>>>,
-    /// arg H in degrees, unwrapped along frequency, [output][input][frequency].
+    /// arg H in degrees, unwrapped along frequency, `[output][input][frequency]`.
     pub phase_deg: Vec<Vec<Vec<f64>>>,
     /// Local maxima of every magnitude curve, refined between grid points.
     pub peaks: Vec<Peak>,

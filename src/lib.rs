@@ -1,12 +1,68 @@
 //! eomgen: symbolic equations of motion from a JSON mechanism model.
 //!
+//! A model names generalized coordinates, bodies (positions as functions of the
+//! coordinates and time, masses, inertia tensors, orientations as elementary rotations),
+//! gravity, springs, dampers and applied loads. eomgen derives the kinematics, the
+//! energies, Lagrange's equations `M(q) q̈ + h(q, q̇, t) = Q` and the linear model about a
+//! reference, and writes them as JSON, as a Rust module (only dependency nalgebra) or as
+//! LaTeX. The model format is `docs/MODEL_FORMAT.md` in the package.
+//!
 //! The pipeline follows the lecture notes *Machine Dynamics and System Dynamics*
 //! (chapters 2–5), one module per stage, one type per stage output:
 //!
-//! [`model`] (`Model`) → [`kinematics`] (`Kinematics`: J_rq, K_rq, A_IK, ω) →
+//! [`model`] ([`Model`]) → [`kinematics`] (`Kinematics`: J_rq, K_rq, A_IK, ω) →
 //! [`energy`] (`Energies`: T, V, D, Q) → [`lagrange`] (`Eom`: M q̈ + h = Q) →
 //! [`linearize`] (`Linearized`: M, C, G, K, N, F, A, B) → [`state_space`] (`Numeric`:
-//! poles, modes, discrete time) → [`emit`] (JSON, Rust, LaTeX).
+//! poles, modes, discrete time) → [`emit`] (JSON, Rust, LaTeX). [`derive()`] runs them all.
+//!
+//! # In a build script
+//!
+//! Generate the Rust module of a model at build time, with the derivation and the
+//! emitters only (no command line, plots, integrator or URDF importer):
+//!
+//! ```toml
+//! [build-dependencies]
+//! eomgen = { version = "0.1", default-features = false }
+//!
+//! [dependencies]
+//! nalgebra = "0.33"
+//! ```
+//!
+//! ```no_run
+//! // build.rs
+//! use std::path::{Path, PathBuf};
+//!
+//! fn main() {
+//!     let out = PathBuf::from(std::env::var_os("OUT_DIR").expect("cargo sets OUT_DIR"));
+//!     let model = Path::new("models/pendulum.json");
+//!     println!("cargo:rerun-if-changed={}", model.display());
+//!     let g = eomgen::Generator::new(model).form(eomgen::Form::Expanded);
+//!     if let Err(e) = g.emit_rust(&out) {
+//!         panic!("eomgen: {e}"); // every problem of the model, with its JSON path
+//!     }
+//! }
+//! ```
+//!
+//! and in the crate, `mod pendulum { include!(concat!(env!("OUT_DIR"), "/pendulum.rs")); }`
+//! gives `pendulum::mass_matrix`, `pendulum::rhs`, `pendulum::Params` and the rest.
+//! [`Generator`] also writes the LaTeX and JSON outputs, takes a [`Model`] built in
+//! memory, and sets the form and method of the derivation; each output is byte for byte
+//! what `eomgen derive` writes, written only when it changes.
+//!
+//! **One Symbolica process at a time.** Without a licence key Symbolica runs as a
+//! restricted instance, limited to one Symbolica thread per user: a second process
+//! that uses it while the first runs aborts ("Cannot start another restricted Symbolica
+//! thread..."). Two build scripts running eomgen at once (two crates of one workspace
+//! built in parallel), or rust-analyzer's build of the script while cargo builds, abort
+//! one of them. Build such crates with `cargo build -j 1`, or have one build script
+//! generate for all of them, or set a licence key (hobbyist keys are free:
+//! <https://symbolica.io/license/>) in the environment as `SYMBOLICA_LICENSE`:
+//! [`Generator`] and the CLI pass it to Symbolica first ([`license::from_env`]). Tests
+//! that call eomgen need one test thread (`RUST_TEST_THREADS=1`). At its first call
+//! Symbolica prints a licence banner on standard output, which cargo keeps in the build
+//! script's output.
+//!
+//! # In memory
 //!
 //! ```
 //! let model = eomgen::model::from_str(r#"{
@@ -15,8 +71,30 @@
 //!     "gravity": ["0", "0", "-g"]
 //! }"#).unwrap();
 //! let d = eomgen::derive(model, &eomgen::Options::default()).unwrap();
-//! assert_eq!(eomgen::cas::to_expr(&d.eom.mass_matrix[0][0]).to_string(), "l^2*m");
+//! // The JSON document, every expression a string in the model's own syntax.
+//! let doc = eomgen::emit::json::document(&d);
+//! assert_eq!(doc["eom"]["mass_matrix"][0][0], "l^2*m");
+//! assert_eq!(doc["eom"]["h"][0], "g*l*m*sin(phi)");
 //! ```
+//!
+//! # Features
+//!
+//! | feature | what it adds | crates |
+//! |---|---|---|
+//! | `cli` | the `eomgen` binary, with `plots`, `simulate` and `urdf` | clap |
+//! | `plots` | SVG plots of poles, modes, Bode diagrams and trajectories; [`sweep::plot`] | plotters |
+//! | `simulate` | `simulate`: the nonlinear equations integrated (Dormand–Prince) | ode_solvers |
+//! | `urdf` | `import::urdf`: robots from URDF | urdf-rs, xml-rs |
+//!
+//! All four are on by default; `default-features = false` leaves the derivation, the
+//! numeric analysis, sweeps, the frequency response and the three emitters.
+//!
+//! # Symbolica
+//!
+//! eomgen uses [Symbolica](https://symbolica.io) for its computer algebra. Symbolica is
+//! source-available, not open source: **eomgen's licence does not include any right to
+//! run Symbolica**; Symbolica's own licence governs that, see
+//! <https://symbolica.io/license/>.
 #![warn(missing_docs)]
 // Matrix code indexes rows and columns by number, as the formulas do.
 #![allow(clippy::needless_range_loop)]
@@ -31,12 +109,16 @@ pub mod eval;
 pub mod evaluator;
 pub mod expr;
 pub mod frf;
+pub mod generator;
 pub mod generators;
+#[cfg(feature = "urdf")]
 pub mod import;
 pub mod kinematics;
 pub mod lagrange;
+pub mod license;
 pub mod linearize;
 pub mod model;
+#[cfg(feature = "simulate")]
 pub mod simulate;
 pub mod state_space;
 pub mod sweep;
@@ -53,6 +135,7 @@ pub mod intermediates;
 pub mod linalg;
 #[doc(hidden)]
 pub mod parser;
+#[cfg(feature = "plots")]
 #[doc(hidden)]
 pub mod plot;
 #[doc(hidden)]
@@ -60,6 +143,7 @@ pub mod simplify;
 #[doc(hidden)]
 pub mod write;
 
+pub use generator::Generator;
 /// Whether a derivation keeps named intermediates ([`Options::form`]).
 pub use intermediates::Form;
 pub use model::{load, LoadError, Model};
@@ -93,7 +177,7 @@ pub struct Options {
     /// output and the LaTeX kinematics section read it.
     pub skip_k_matrix: bool,
     /// A start guess for a static equilibrium, one value per coordinate
-    /// ([`equilibrium::parse_guess`] reads one): [`derive`] then searches it by
+    /// ([`equilibrium::parse_guess`] reads one): [`derive()`] then searches it by
     /// Newton's method and fills [`Derivation::equilibrium`].
     pub equilibrium: Option<Vec<f64>>,
 }
@@ -124,8 +208,9 @@ pub struct Derivation {
     pub constraints: Option<constraints::Reduced>,
 }
 
-/// For build scripts: derives a model file and writes its Rust module to
-/// `out_dir/<model name>.rs` (only when the content changes), prost-build style.
+/// For build scripts: derives a model file with the default options and writes its
+/// Rust module to `out_dir/<model name>.rs` (only when the content changes), prost-build
+/// style; `Generator::new(model_file).emit_rust(out_dir)` with more options.
 ///
 /// ```no_run
 /// // build.rs
@@ -135,14 +220,10 @@ pub struct Derivation {
 /// // lib.rs: include!(concat!(env!("OUT_DIR"), "/pendulum.rs"));
 /// ```
 pub fn generate_rust(model_file: &std::path::Path, out_dir: &std::path::Path) -> Result<std::path::PathBuf, Error> {
-    let d = derive(model::load(model_file)?, &Options::default())?;
-    let code = emit::rust::module(&emit::ir::doc(&d), env!("CARGO_PKG_VERSION"));
-    let path = out_dir.join(format!("{}.rs", d.model.name));
-    write::if_changed(&path, &code).map_err(|source| Error::Write { path: path.clone(), source })?;
-    Ok(path)
+    Generator::new(model_file).emit_rust(out_dir)
 }
 
-/// Why [`derive`] failed.
+/// Why [`derive()`] failed.
 #[derive(Debug, Clone, thiserror::Error)]
 pub enum DeriveError {
     /// A model that validates but cannot be derived as written.
@@ -158,7 +239,7 @@ pub enum DeriveError {
     Equilibrium(#[from] equilibrium::Error),
 }
 
-/// Why [`generate_rust`] failed.
+/// Why [`generate_rust`] or an output of [`Generator`] failed.
 #[derive(Debug, thiserror::Error)]
 pub enum Error {
     /// The model file could not be read or is not a valid model.
@@ -167,6 +248,9 @@ pub enum Error {
     /// The model validates but cannot be derived.
     #[error(transparent)]
     Derive(#[from] DeriveError),
+    /// Symbolica refused the licence key in `SYMBOLICA_LICENSE`.
+    #[error(transparent)]
+    License(#[from] license::LicenseError),
     /// An output file could not be written.
     #[error("cannot write `{}`: {source}", path.display())]
     Write {
@@ -210,7 +294,7 @@ pub fn derive(model: Model, options: &Options) -> Result<Derivation, DeriveError
     derive_with_progress(model, options, &mut |_| {})
 }
 
-/// [`derive`], telling `progress` the name of each stage as it starts (the CLI prints
+/// [`derive()`], telling `progress` the name of each stage as it starts (the CLI prints
 /// them with their times).
 pub fn derive_with_progress(
     model: Model,
@@ -233,7 +317,7 @@ pub fn derive_with_progress(
     Ok(d)
 }
 
-/// [`derive`] with every expression fully expanded.
+/// [`derive()`] with every expression fully expanded.
 fn derive_expanded(model: Model, options: &Options, progress: &mut dyn FnMut(&str)) -> Result<Derivation, DeriveError> {
     let fallback = (options.form == intermediates::Form::Intermediates).then(|| {
         "the intermediates form needs frames of elementary rotations and no constraints; a model with `small_angles` or `matrix` frames or with `constraints` is derived fully expanded".to_string()
@@ -293,7 +377,7 @@ fn derive_expanded(model: Model, options: &Options, progress: &mut dyn FnMut(&st
     })
 }
 
-/// [`derive`] in the form of [`intermediates`]: M and h by projection on the list.
+/// [`derive()`] in the form of [`intermediates`]: M and h by projection on the list.
 fn derive_on_intermediates(model: Model, options: &Options, progress: &mut dyn FnMut(&str)) -> Derivation {
     progress("kinematics and equations of motion on intermediates");
     let out = intermediates::mechanics::derive(&model, !options.skip_k_matrix);

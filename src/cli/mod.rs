@@ -69,10 +69,6 @@ pub fn fail(message: &dyn std::fmt::Display) -> ExitCode {
 
 /// Registers a Symbolica license key from `SYMBOLICA_LICENSE`, if set, before any other
 /// Symbolica call (a licensed instance lifts the one-process-per-user limit).
-fn license() -> Result<(), String> {
-    match std::env::var("SYMBOLICA_LICENSE") {
-        Ok(key) if !key.trim().is_empty() => symbolica::license::LicenseManager::set_license_key(key.trim())
-            .map_err(|e| format!("the Symbolica license key in `SYMBOLICA_LICENSE` was not accepted: {e}")),
-        _ => Ok(()),
-    }
+fn license() -> Result<(), eomgen::license::LicenseError> {
+    eomgen::license::from_env().map(|_| ())
 }

@@ -18,6 +18,7 @@
 
 pub mod boundary;
 pub mod output;
+#[cfg(feature = "plots")]
 pub mod plot;
 pub mod track;
 

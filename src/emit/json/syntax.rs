@@ -1,5 +1,5 @@
 //! The printer for the model's own expression syntax (used in JSON output and
-//! messages): every string it writes parses back with [`crate::parser::parse`] to the
+//! messages): every string it writes parses back with eomgen's own parser (the model reader's) to the
 //! same value.
 //!
 //! Conventions: the numeric coefficient first (`2*m*l`), quotients as one fraction
