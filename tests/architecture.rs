@@ -23,8 +23,9 @@ fn imports() -> BTreeMap<String, BTreeSet<String>> {
             }
             let rel = path.strip_prefix(&src).unwrap();
             let top = rel.iter().next().unwrap().to_string_lossy().trim_end_matches(".rs").to_string();
-            // The crate root and the binary sit above the stages.
-            if top == "lib" || top == "main" || top == "cli" {
+            // The crate root, the builder for build scripts (a driver like `derive` in
+            // the root) and the binary sit above the stages.
+            if top == "lib" || top == "generator" || top == "main" || top == "cli" {
                 continue;
             }
             let text = std::fs::read_to_string(&path).unwrap();
