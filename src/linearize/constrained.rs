@@ -64,7 +64,7 @@ pub fn derive(model: &Model, k: &Kinematics, r: &Reduced, lin: &Linearize) -> Re
     derive_with(model, s, r, lin, &here, &deriv)
 }
 
-/// [`derive`] with the values at the reference (`here`) and the partial derivatives
+/// [`derive()`] with the values at the reference (`here`) and the partial derivatives
 /// there by a q, q̇ or input (`deriv`) given: symbolic differentiation of closed forms,
 /// or forward mode through named intermediates
 /// ([`crate::intermediates::linear::Reference`]).

@@ -66,7 +66,7 @@ pub fn derive(model: &Model, l: &Linearized, dt: Option<f64>) -> Numeric {
     derive_on(model, &[], l, dt)
 }
 
-/// [`derive`] of a linear model written in the named `intermediates`.
+/// [`derive()`] of a linear model written in the named `intermediates`.
 pub fn derive_on(
     model: &Model,
     intermediates: &[(String, symbolica::atom::Atom)],
