@@ -623,7 +623,12 @@ pub fn run(d: &Derivation, o: &Options, progress: &mut dyn FnMut(f64)) -> Result
         let mut solver = dopri5(ode, (t0, t1), y.clone(), o, o.dt_out, OutputType::Sparse);
         let result = solver.integrate();
         if let Some((t, q)) = sim.singular.borrow_mut().take() {
-            return Err(sim.singular_error(t, &q));
+            // A trial stage past the singular position may carry NaN already: then the
+            // last state reached before it is the one to show.
+            if q.iter().all(|x| x.is_finite()) {
+                return Err(sim.singular_error(t, &q));
+            }
+            return Err(sim.singular_error(t0, &y[..f]));
         }
         let stats = result.map_err(|e| Error::Integration(e.to_string()))?;
         traj.steps.0 += stats.accepted_steps;

@@ -1155,3 +1155,48 @@ fn a_spatial_closed_loop_on_intermediates_equals_its_closed_forms() {
         both_routes_agree(&m, &[0.3, 0.2, -0.4, 0.5], "closed spatial loop");
     }
 }
+
+/// Bad geometric constraints: each error names its field and says what to write.
+#[test]
+fn geometric_constraint_errors_name_their_fields() {
+    let e = error(&plane(
+        r#"{"coincide": [{"a": "bb", "b": ["0", "0", "0"], "components": ["x"]}], "dependent": ["x"]}"#,
+        "",
+    ));
+    assert!(e.contains("`constraints.coincide[0].a`") && e.contains("`bb`") && e.contains("`b`"), "{e}");
+    let e = error(&plane(
+        r#"{"coincide": [{"a": "b", "b": ["0", "0", "0"], "components": ["x", "w"]}], "dependent": ["x", "y"]}"#,
+        "",
+    ));
+    assert!(e.contains("`constraints.coincide[0].components[1]`: `w` is not an axis"), "{e}");
+    let e = error(&plane(
+        r#"{"coincide": [{"a": "b", "b": ["0", "0", "0"], "components": ["x", "x"]}], "dependent": ["x", "y"]}"#,
+        "",
+    ));
+    assert!(e.contains("`constraints.coincide[0].components[1]`: component `x` is named twice"), "{e}");
+    let e =
+        error(&plane(r#"{"coincide": [{"a": "b", "b": ["0", "0", "0"], "in": "K"}], "dependent": ["x", "y"]}"#, ""));
+    assert!(e.contains("`constraints.coincide[0].in`") && e.contains("`K`"), "{e}");
+    let e = error(&plane(
+        r#"{"rolling": [{"body": "b", "axis": "y", "radius": "l"}], "dependent": ["x_dot", "y_dot"]}"#,
+        "",
+    ));
+    assert!(e.contains("`constraints.rolling[0].body`: the wheel `b` has no `frame`"), "{e}");
+    let e = error(&plane(r#"{"velocity": [{"point": "b"}], "dependent": ["x_dot"]}"#, ""));
+    assert!(e.contains("`constraints.velocity[0]`") && e.contains("direction"), "{e}");
+    // Counts: a coincide row per component.
+    let e = error(&plane(
+        r#"{"coincide": [{"a": "b", "b": ["l", "0", "0"], "components": ["x", "y"]}], "dependent": ["x"]}"#,
+        "",
+    ));
+    assert!(e.contains("`constraints.dependent`: 1 coordinate and 0 velocities for 2 holonomic"), "{e}");
+    // A reference off the generated row.
+    let e = error(&plane(
+        r#"{"coincide": [{"a": "b", "b": ["l", "0", "0"], "components": ["x"]}], "dependent": ["x"]}"#,
+        r#", "linearize": {"point": {"x": "0", "y": "0"}}"#,
+    ));
+    assert!(
+        e.contains("`linearize.point`: the reference violates the constraint `constraints.coincide[0].components[0]`"),
+        "{e}"
+    );
+}

@@ -175,7 +175,7 @@ fn numeric_residual(model: &Model, tape: &Tape, named: &Tape, l: &mut Linearized
     let nonzero: Vec<String> = values
         .iter()
         .enumerate()
-        .filter(|(_, v)| !(v.abs() <= 1e-9))
+        .filter(|(_, v)| v.is_nan() || v.abs() > 1e-9)
         .map(|(k, v)| format!("{}: {v:.6e}", rows[k]))
         .collect();
     if nonzero.is_empty() {
