@@ -150,5 +150,12 @@ fn generalized_forces(m: &Model, k: &Kinematics) -> Vec<Atom> {
             *qc = &*qc + (0..3).fold(Atom::new(), |acc, i| acc + &jac[i][c] * &moment[i]);
         }
     }
+    for (foi, fk) in m.frames_of_interest.iter().zip(&k.frames_of_interest) {
+        let Some(w) = &foi.wrench else { continue };
+        let w: Vec<Atom> = w.iter().map(cas::to_atom).collect();
+        for (c, qc) in q.iter_mut().enumerate() {
+            *qc = &*qc + (0..6).fold(Atom::new(), |acc, i| acc + &fk.jacobian[i][c] * &w[i]);
+        }
+    }
     q.iter().map(simplify).collect()
 }

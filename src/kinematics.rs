@@ -147,6 +147,28 @@ pub struct Kinematics {
     pub bodies: Vec<BodyKinematics>,
     /// One per frame, in [`Model::frames`] order.
     pub frames: Vec<Rotation>,
+    /// One per frame of interest, in [`Model::frames_of_interest`] order.
+    pub frames_of_interest: Vec<FrameOfInterestKinematics>,
+}
+
+/// The pose, Jacobians and bias accelerations of a frame of interest (its point P and
+/// frame K): rows 0–2 translational (∂v_P/∂q̇), rows 3–5 rotational (∂ω/∂q̇).
+#[derive(Clone, Debug)]
+pub struct FrameOfInterestKinematics {
+    /// The name.
+    pub name: String,
+    /// r_P, inertial components.
+    pub position: V3,
+    /// A_IK.
+    pub rotation: M3,
+    /// [J_P; J_R], 6×f, inertial components.
+    pub jacobian: Matrix,
+    /// The same in K components: [A_IKᵀ J_P; K J_R].
+    pub jacobian_body: Matrix,
+    /// [a_P; ω̇] at q̈ = 0 (J̇ q̇ for a scleronomic model), inertial components.
+    pub bias: Vec<Atom>,
+    /// The same in K components.
+    pub bias_body: Vec<Atom>,
 }
 
 /// Derives the kinematics of a model.
@@ -171,7 +193,41 @@ pub fn derive_with_progress(m: &Model, progress: &mut dyn FnMut(&str)) -> Kinema
             body(&s, m, b, &frames)
         })
         .collect();
-    Kinematics { qdot_quadratic: s.qdot_quadratic(), symbols: s, bodies, frames }
+    let frames_of_interest = m.frames_of_interest.iter().map(|foi| frame_of_interest(&s, m, foi, &frames)).collect();
+    Kinematics { qdot_quadratic: s.qdot_quadratic(), symbols: s, bodies, frames, frames_of_interest }
+}
+
+/// A frame of interest on the expanded route: the point's kinematics and the frame's.
+fn frame_of_interest(
+    s: &Symbols,
+    m: &Model,
+    foi: &crate::model::FrameOfInterest,
+    frames: &[Rotation],
+) -> FrameOfInterestKinematics {
+    let p = point(s, &m.flatten(m.site_placement(foi.point)).map(|e| cas::to_atom(&e)));
+    let r = &frames[foi.frame];
+    let zero_qdd: Vec<(String, Atom)> = s.qdd.iter().map(|a| (a.clone(), Atom::new())).collect();
+    let at_rest = |x: &Atom| simplify(&cas::subs(x, &zero_qdd));
+    let a_p: V3 = p.acceleration.clone().map(|x| at_rest(&x));
+    let alpha: V3 = r.angular_acceleration.clone().map(|x| at_rest(&x));
+    let at = transpose(&r.a_ik);
+    let body = |v: &V3| mat_vec(&at, v).map(|x| simplify(&x));
+    let column = |m: &Matrix, c: usize| -> V3 { std::array::from_fn(|i| m[i][c].clone()) };
+    let f = s.dof();
+    let jp_body: Vec<V3> = (0..f).map(|c| body(&column(&p.jacobian, c))).collect();
+    let mut jacobian = p.jacobian.clone();
+    jacobian.extend(r.jacobian.iter().cloned());
+    let mut jacobian_body: Matrix = (0..3).map(|i| jp_body.iter().map(|col| col[i].clone()).collect()).collect();
+    jacobian_body.extend(r.jacobian_body.iter().cloned());
+    FrameOfInterestKinematics {
+        name: foi.name.clone(),
+        position: p.position.clone(),
+        rotation: r.a_ik.clone(),
+        jacobian,
+        jacobian_body,
+        bias: a_p.iter().chain(&alpha).cloned().collect(),
+        bias_body: body(&a_p).into_iter().chain(body(&alpha)).collect(),
+    }
 }
 
 fn body(s: &Symbols, m: &Model, b: &Body, frames: &[Rotation]) -> BodyKinematics {

@@ -4,6 +4,8 @@
 //! tests/data/ur5_pinocchio.json by benches/pinocchio_urdf.py, so no Python or network
 //! is needed here); bad files get exact messages.
 mod common;
+#[path = "urdf/floating.rs"]
+mod floating;
 
 use std::path::Path;
 
@@ -72,7 +74,7 @@ fn ur5_mass_matrix_and_h_match_pinocchio() {
 /// from the file's 1.57079632679.
 #[test]
 fn ur5_with_angles_as_written_matches_pinocchio_to_rounding() {
-    let as_written = urdf::Options { exact_right_angles: false };
+    let as_written = urdf::Options { exact_right_angles: false, ..Default::default() };
     let i = urdf::import_file_with(&data("ur5_robot.urdf"), &as_written).unwrap_or_else(|e| panic!("{e}"));
     assert!(i.json.contains("\"pitch_shoulder_lift_joint\": 1.57079632679"), "{}", i.json);
     let m = model::from_str(&i.json).unwrap_or_else(|e| panic!("{e}\n{}", i.json));
@@ -322,10 +324,134 @@ bad!(
 );
 
 bad!(
-    floating_and_planar_joints_are_reported,
-    robot(&format!("{}{}", joint("j1", "floating", "a", "b"), joint("j2", "planar", "b", "c"))),
-    "cannot import `robot.urdf` (2 problems):\n- joint `j1` is a floating joint, which eomgen does not import\n   hint: model it with coordinates of its own by hand, or make it `fixed`, `revolute`, `continuous` or `prismatic`\n- joint `j2` is a planar joint, which eomgen does not import\n   hint: model it with coordinates of its own by hand, or make it `fixed`, `revolute`, `continuous` or `prismatic`"
+    a_spherical_joint_is_reported,
+    robot(&format!("{}{}", joint("j1", "spherical", "a", "b"), joint("j2", "revolute", "b", "c"))),
+    "cannot import `robot.urdf` (1 problem):\n- joint `j1` is a spherical joint, which eomgen does not import\n   hint: model it with coordinates of its own by hand, or make it `fixed`, `revolute`, `continuous`, `prismatic`, `planar` or `floating`"
 );
+
+#[test]
+fn floating_base_and_a_floating_joint() {
+    let text = robot(&format!("{}{}", joint("j1", "floating", "a", "b"), joint("j2", "revolute", "b", "c")));
+    assert_eq!(
+        error_with(&text, &urdf::Options { floating_base: true, ..Default::default() }),
+        "cannot import `robot.urdf` (1 problem):\n- `--floating-base`: the robot already has a floating joint `j1`\n   hint: its six coordinates make the base free; import without `--floating-base`"
+    );
+}
+
+#[test]
+fn a_wrench_on_an_unknown_link() {
+    let text = robot(&format!("{}{}", joint("j1", "revolute", "a", "b"), joint("j2", "revolute", "b", "c")));
+    assert_eq!(
+        error_with(&text, &urdf::Options { wrenches: vec!["cc".into()], ..Default::default() }),
+        "cannot import `robot.urdf` (1 problem):\n- `--wrench cc`: the robot has no link `cc`\n   hint: did you mean `c`?"
+    );
+}
+
+bad!(
+    a_planar_joint_off_the_axes,
+    robot(&format!("{}{}", joint("j1", "planar", "a", "b").replace("0 0 1", "0 0.6 0.8"), joint("j2", "revolute", "b", "c"))),
+    "cannot import `robot.urdf` (1 problem):\n- joint `j1` is planar with the axis (0 0.6 0.8), which is not x, y or z\n   hint: eomgen imports planar joints whose axis (the plane's normal) is along x, y or z of the joint frame"
+);
+
+fn error_with(urdf_text: &str, options: &urdf::Options) -> String {
+    match urdf::import_str_with(urdf_text, "robot.urdf", "robot.urdf", options) {
+        Ok(i) => panic!("imported:\n{}", i.json),
+        Err(e) => e.to_string(),
+    }
+}
+
+/// A `floating` joint in the file (no `--floating-base`): the child link gets six
+/// coordinates and no inputs, with a note that names the angle sequence and its
+/// singularity.
+#[test]
+fn a_floating_joint_floats_with_a_note() {
+    let text = robot(&format!("{}{}", joint("j1", "floating", "a", "b"), joint("j2", "revolute", "b", "c")));
+    let i = urdf::import_str(&text, "robot.urdf", "robot.urdf").unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(
+        i.notes,
+        [
+            "link `b` floats: six coordinates j1_x, j1_y, j1_z (the position of its origin, inertial components) and j1_yaw, j1_pitch, j1_roll (z-y-x angles as URDF's rpy, A = Rz(yaw) Ry(pitch) Rx(roll); singular at j1_pitch = ±pi/2), no input on them",
+            "links without a body: `a`, `c` (no mass, or fixed to the world so that they carry no dynamics)",
+        ]
+    );
+    let m = model::from_str(&i.json).unwrap_or_else(|e| panic!("{e}\n{}", i.json));
+    assert_eq!(m.coordinates, ["j1_x", "j1_y", "j1_z", "j1_yaw", "j1_pitch", "j1_roll", "j2"]);
+    assert_eq!(m.inputs, ["tau_j2"]);
+    // b is a unit cube of inertia at its origin: M's base block is diag(1, 1, 1) for the
+    // translations, and at zero angles the identity for the angle rates.
+    let d = eomgen::derive(m.clone(), &eomgen::Options::default()).unwrap();
+    let env = Env::defaults(&m);
+    let mut env = env;
+    for (name, a) in &d.intermediates {
+        let v = env.num(a);
+        env.set(name, v);
+    }
+    for r in 0..6 {
+        for c in 0..6 {
+            let expected = if r == c { 1.0 } else { 0.0 };
+            common::assert_close(env.num(&d.eom.mass_matrix[r][c]), expected, 1e-14, &format!("M[{r}][{c}]"));
+        }
+    }
+}
+
+/// A planar joint with axis z: x and y translations and the angle about z, no inputs.
+#[test]
+fn a_planar_joint_has_three_coordinates() {
+    let text = robot(&format!("{}{}", joint("j1", "planar", "a", "b"), joint("j2", "revolute", "b", "c")));
+    let i = urdf::import_str(&text, "robot.urdf", "robot.urdf").unwrap_or_else(|e| panic!("{e}"));
+    let m = model::from_str(&i.json).unwrap_or_else(|e| panic!("{e}\n{}", i.json));
+    assert_eq!(m.coordinates, ["j1_x", "j1_y", "j1_theta", "j2"]);
+    assert_eq!(m.inputs, ["tau_j2"]);
+    assert_eq!(
+        i.notes[0],
+        "link `b` moves in a plane: three coordinates j1_x, j1_y (translations along x and y of the joint frame) and j1_theta (the angle about z), no input on them"
+    );
+    let d = eomgen::derive(m.clone(), &eomgen::Options::default()).unwrap();
+    let mut env = Env::defaults(&m);
+    env.set("j1_theta", 0.7);
+    for (name, a) in &d.intermediates {
+        let v = env.num(a);
+        env.set(name, v);
+    }
+    for r in 0..3 {
+        for c in 0..3 {
+            let expected = if r == c { 1.0 } else { 0.0 };
+            common::assert_close(env.num(&d.eom.mass_matrix[r][c]), expected, 1e-14, &format!("M[{r}][{c}]"));
+        }
+    }
+}
+
+/// Joints and links whose names sanitise to the same identifier are renamed, with a note.
+#[test]
+fn colliding_sanitised_names_are_renamed() {
+    let text = robot(&format!("{}{}", joint("j-1", "revolute", "a", "b"), joint("j.1", "revolute", "b", "c")));
+    let i = urdf::import_str(&text, "robot.urdf", "robot.urdf").unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(i.notes[0], "the joints `j-1` and `j.1` are both `j_1` as identifiers; `j.1` is named `j_1_2`");
+    let m = model::from_str(&i.json).unwrap_or_else(|e| panic!("{e}\n{}", i.json));
+    assert_eq!(m.coordinates, ["j_1", "j_1_2"]);
+}
+
+/// `limit`: lower and upper (multiples of π/2 exact), velocity and effort, in `limits`;
+/// a continuous joint's lower and upper are not limits.
+#[test]
+fn limits_are_read() {
+    let j1 = joint("j1", "revolute", "a", "b")
+        .replace("</joint>", r#"<limit lower="-1.57079632679" upper="0.5" effort="12" velocity="3.5"/></joint>"#);
+    let j2 = joint("j2", "continuous", "b", "c")
+        .replace("</joint>", r#"<limit lower="-1" upper="1" effort="0" velocity="2"/></joint>"#);
+    let i =
+        urdf::import_str(&robot(&format!("{j1}{j2}")), "robot.urdf", "robot.urdf").unwrap_or_else(|e| panic!("{e}"));
+    let v: serde_json::Value = serde_json::from_str(&i.json).unwrap();
+    assert_eq!(
+        v["limits"],
+        serde_json::json!({"j1": {"lower": "-pi/2", "upper": "0.5", "velocity": "3.5", "effort": "12"}, "j2": {"velocity": "2"}})
+    );
+    assert_eq!(v["frames_of_interest"], serde_json::json!({"c": {"frame": "c", "point": "c_origin"}}));
+    assert_eq!(v["latex"]["j1"], "q_{1}");
+    assert_eq!(v["latex"]["m_b"], "m_{\\mathrm{b}}");
+    let m = model::from_str(&i.json).unwrap_or_else(|e| panic!("{e}\n{}", i.json));
+    assert_eq!(m.limits.len(), 2);
+}
 
 #[test]
 fn a_non_unit_axis_is_normalised_with_a_warning() {

@@ -15,8 +15,9 @@ pub struct Args {
 
 #[derive(clap::Subcommand)]
 enum Format {
-    /// A URDF robot: one coordinate per revolute, continuous or prismatic joint, points,
-    /// placements and frames for the kinematic tree, every number a parameter.
+    /// A URDF robot: one coordinate per revolute, continuous or prismatic joint (three per
+    /// planar, six per floating joint), a frame and a point per link, a frame of interest
+    /// per leaf link, the joint limits, every number a parameter.
     Urdf(UrdfArgs),
 }
 
@@ -32,12 +33,26 @@ struct UrdfArgs {
     /// rotations simplify.
     #[arg(long)]
     angles_as_written: bool,
+    /// The root link floats: six coordinates of its own (three translations in inertial
+    /// components and z-y-x angles, singular at pitch = ±pi/2), as a `floating` joint to
+    /// the world.
+    #[arg(long)]
+    floating_base: bool,
+    /// An external wrench on LINK (repeatable): six inputs, force at the link's origin
+    /// and moment, inertial components; its generalized force is Jᵀ w.
+    #[arg(long, value_name = "LINK")]
+    wrench: Vec<String>,
 }
 
 /// Converts the file; notes go to stderr, the model to `-o`.
 pub fn run(args: &Args) -> ExitCode {
     let Format::Urdf(a) = &args.format;
-    let imported = match urdf::import_file_with(&a.urdf, &urdf::Options { exact_right_angles: !a.angles_as_written }) {
+    let options = urdf::Options {
+        exact_right_angles: !a.angles_as_written,
+        floating_base: a.floating_base,
+        wrenches: a.wrench.clone(),
+    };
+    let imported = match urdf::import_file_with(&a.urdf, &options) {
         Ok(i) => i,
         Err(e) => return super::fail(&e),
     };

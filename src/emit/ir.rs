@@ -62,6 +62,40 @@ pub struct Doc {
     /// q̇_Q, the velocity products of the K matrices.
     #[serde(default)]
     pub qdot_quadratic: Vec<Expr>,
+    /// The frames of interest, in model order.
+    #[serde(default)]
+    pub frames_of_interest: Vec<FrameOfInterestDoc>,
+    /// The limits of coordinates, in model order.
+    #[serde(default)]
+    pub limits: Vec<LimitDoc>,
+}
+
+/// A frame of interest's kinematics ([`crate::kinematics::FrameOfInterestKinematics`]).
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct FrameOfInterestDoc {
+    /// Name.
+    pub name: String,
+    /// r_P.
+    pub position: Vec<Expr>,
+    /// A_IK.
+    pub rotation: ExprMatrix,
+    /// [J_P; J_R], 6×f, inertial components.
+    pub jacobian: ExprMatrix,
+    /// The same in the frame's components.
+    pub jacobian_body: ExprMatrix,
+    /// [a_P; ω̇] at q̈ = 0, inertial components.
+    pub bias: Vec<Expr>,
+    /// The same in the frame's components.
+    pub bias_body: Vec<Expr>,
+}
+
+/// The limits of one coordinate, as written, with their values at the defaults.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct LimitDoc {
+    /// The coordinate.
+    pub coordinate: String,
+    /// lower, upper, velocity, effort: each the expression and its value.
+    pub bounds: Vec<(String, Expr, f64)>,
 }
 
 /// The constrained equations (notes 2.2.8; [`crate::constraints`]).
@@ -338,5 +372,45 @@ fn doc_of(d: &Derivation) -> Doc {
             forces: v(&c.forces),
         }),
         qdot_quadratic: v(&d.kinematics.qdot_quadratic),
+        frames_of_interest: d
+            .kinematics
+            .frames_of_interest
+            .iter()
+            .map(|f| FrameOfInterestDoc {
+                name: f.name.clone(),
+                position: v(&f.position),
+                rotation: m3(&f.rotation),
+                jacobian: m(&f.jacobian),
+                jacobian_body: m(&f.jacobian_body),
+                bias: v(&f.bias),
+                bias_body: v(&f.bias_body),
+            })
+            .collect(),
+        limits: limits(model),
     }
+}
+
+/// The model's limits with their values at the parameters' defaults.
+fn limits(model: &crate::Model) -> Vec<LimitDoc> {
+    let value = |e: &Expr| {
+        let env = |s: &str| {
+            if s == model.time {
+                Some(0.0)
+            } else {
+                model.parameters.iter().find(|(n, _)| n == s).map(|(_, x)| *x)
+            }
+        };
+        e.eval(&env).unwrap_or(f64::NAN)
+    };
+    model
+        .limits
+        .iter()
+        .map(|l| LimitDoc {
+            coordinate: model.coordinates[l.coordinate].clone(),
+            bounds: [("lower", &l.lower), ("upper", &l.upper), ("velocity", &l.velocity), ("effort", &l.effort)]
+                .into_iter()
+                .filter_map(|(k, e)| e.as_ref().map(|e| (k.to_string(), e.clone(), value(e))))
+                .collect(),
+        })
+        .collect()
 }

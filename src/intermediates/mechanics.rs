@@ -52,7 +52,10 @@ use super::tape::Tape;
 use crate::cas;
 use crate::energy::{self, Energies};
 use crate::expr::Expr;
-use crate::kinematics::{self, dot, BodyKinematics, Kinematics, Matrix, PointKinematics, Rotation, Symbols, M3, V3};
+use crate::kinematics::{
+    self, dot, BodyKinematics, FrameOfInterestKinematics, Kinematics, Matrix, PointKinematics, Rotation, Symbols, M3,
+    V3,
+};
 use crate::lagrange::Eom;
 use crate::linalg::cross;
 use crate::model::{Application, Axis, Model, Orientation, Placement, Site, Vec3};
@@ -382,8 +385,12 @@ pub fn derive(m: &Model, k_matrix: bool) -> Output {
             Application::Point(p) => Some(e.place(p, &frames, &sites, &format!("F{}", i + 1))),
         })
         .collect();
-    let qv = generalized_forces(&e, &frames, &bodies, &force_points);
-    let kin = kinematics_of(&mut e, &frames, &bodies, k_matrix);
+    let fois: Vec<FrameOfInterestKinematics> =
+        m.frames_of_interest.iter().map(|foi| frame_of_interest(&mut e, foi, &frames, &sites)).collect();
+    let mut qv = generalized_forces(&e, &frames, &bodies, &force_points);
+    wrenches(m, &fois, &mut qv);
+    let mut kin = kinematics_of(&mut e, &frames, &bodies, k_matrix);
+    kin.frames_of_interest = fois;
     let (t, v) = energies(&e, &frames, &bodies);
     let dissipation = cas::expand(&cas::sum(m.dissipation.iter().map(cas::to_atom).collect()));
     let energies = Energies { kinetic: t, potential: v, dissipation, generalized_forces: qv.clone() };
@@ -578,5 +585,55 @@ fn kinematics_of(e: &mut Engine, frames: &[FrameQ], bodies: &[PointQ], k_matrix:
         };
         out.push(BodyKinematics { name: b.name.clone(), point, rotation: b.frame.map(|fi| frames_out[fi].clone()) });
     }
-    Kinematics { qdot_quadratic: s.qdot_quadratic(), symbols: s, bodies: out, frames: frames_out }
+    Kinematics {
+        qdot_quadratic: s.qdot_quadratic(),
+        symbols: s,
+        bodies: out,
+        frames: frames_out,
+        frames_of_interest: Vec::new(),
+    }
+}
+
+/// A frame of interest from the list: the point's position, Jacobian columns and
+/// acceleration at q̈ = 0, the frame's A_IK, rotation Jacobians and angular
+/// acceleration at q̈ = 0; the translational parts in K components as further entries.
+fn frame_of_interest(
+    e: &mut Engine,
+    foi: &crate::model::FrameOfInterest,
+    frames: &[FrameQ],
+    sites: &Sites,
+) -> FrameOfInterestKinematics {
+    let p = sites.get(foi.point).clone();
+    let fr = &frames[foi.frame];
+    let name = &foi.name;
+    let q = e.s.q.clone();
+    let jp_body: Vec<V3> =
+        p.j.iter().zip(&q).map(|(col, qc)| e.bind3(mat_t_vec(&fr.a, col), &format!("Jb_{name}_{qc}"))).collect();
+    let a_body = e.bind3(mat_t_vec(&fr.a, &p.a), &format!("ab_{name}"));
+    let stack = |top: &[V3], bottom: &[V3]| -> Matrix {
+        let mut m = to_matrix(top);
+        m.extend(to_matrix(bottom));
+        m
+    };
+    FrameOfInterestKinematics {
+        name: name.clone(),
+        position: p.r.clone(),
+        rotation: fr.a.clone(),
+        jacobian: stack(&p.j, &fr.jr_i),
+        jacobian_body: stack(&jp_body, &fr.jr),
+        bias: p.a.iter().chain(&fr.alpha_i).cloned().collect(),
+        bias_body: a_body.iter().chain(&fr.alpha).cloned().collect(),
+    }
+}
+
+/// Q += Jᵀ w for each frame of interest with a wrench.
+fn wrenches(m: &Model, fois: &[FrameOfInterestKinematics], q: &mut [Atom]) {
+    for (foi, fk) in m.frames_of_interest.iter().zip(fois) {
+        let Some(w) = &foi.wrench else { continue };
+        let w: Vec<Atom> = w.iter().map(cas::to_atom).collect();
+        for (c, qc) in q.iter_mut().enumerate() {
+            let extra = (0..6).fold(Atom::new(), |acc, i| acc + &fk.jacobian[i][c] * &w[i]);
+            *qc = cas::expand(&(&*qc + extra));
+        }
+    }
 }

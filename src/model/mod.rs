@@ -72,6 +72,42 @@ pub struct Model {
     pub latex: Vec<(String, String)>,
     /// Holonomic and nonholonomic constraints (optional field `constraints`).
     pub constraints: Option<Constraints>,
+    /// Frames of interest (optional field `frames_of_interest`), in file order.
+    pub frames_of_interest: Vec<FrameOfInterest>,
+    /// Limits of coordinates (optional field `limits`), in file order.
+    pub limits: Vec<Limit>,
+}
+
+/// A frame of interest (MODEL_FORMAT "Addition (round 3)"): a frame and a point whose
+/// pose, Jacobians and bias accelerations the outputs give, and optionally an external
+/// wrench acting there.
+#[derive(Clone, Debug)]
+pub struct FrameOfInterest {
+    /// Its name (an identifier).
+    pub name: String,
+    /// Index into [`Model::frames`].
+    pub frame: usize,
+    /// The point (or a body's centre of mass) whose velocity the Jacobian's first three
+    /// rows give.
+    pub point: Site,
+    /// An external wrench at the point: the force, then the moment, inertial
+    /// components (its generalized force is Jᵀ w).
+    pub wrench: Option<[Expr; 6]>,
+}
+
+/// The limits of one coordinate (optional field `limits`); each bound may be absent.
+#[derive(Clone, Debug)]
+pub struct Limit {
+    /// Index into [`Model::coordinates`].
+    pub coordinate: usize,
+    /// The lowest position.
+    pub lower: Option<Expr>,
+    /// The highest position.
+    pub upper: Option<Expr>,
+    /// The largest speed |q̇|.
+    pub velocity: Option<Expr>,
+    /// The largest generalized force |τ| (kept, not enforced).
+    pub effort: Option<Expr>,
 }
 
 /// The optional field `constraints` (MODEL_FORMAT "Constraints", notes 2.2.8).

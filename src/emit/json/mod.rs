@@ -75,6 +75,17 @@ fn document_of(d: &Derivation, doc: &Doc) -> Value {
             "generalized_forces": vector(&doc.generalized_forces),
         }),
     );
+    if !doc.frames_of_interest.is_empty() {
+        root.insert("frames_of_interest".into(), frames_of_interest(doc));
+    }
+    if !doc.limits.is_empty() {
+        let limits: Map<String, Value> = doc
+            .limits
+            .iter()
+            .map(|l| (l.coordinate.clone(), l.bounds.iter().map(|(k, e, _)| (k.clone(), expr(e))).collect()))
+            .collect();
+        root.insert("limits".into(), Value::Object(limits));
+    }
     if let (Some(c), Some(r)) = (&doc.constraints, &d.constraints) {
         root.insert("constraints".into(), sections::constraints(c, r, doc));
     }
@@ -96,6 +107,27 @@ fn document_of(d: &Derivation, doc: &Doc) -> Value {
 fn kinematics(doc: &Doc) -> Value {
     let bodies: Map<String, Value> = doc.bodies.iter().map(|b| (b.name.clone(), Value::Object(body(b)))).collect();
     json!({"qdot_quadratic": vector(&doc.qdot_quadratic), "bodies": Value::Object(bodies)})
+}
+
+/// MODEL_FORMAT "Addition (round 3)", frames of interest: position, A_IK, the 6×f
+/// Jacobians (inertial and frame components) and the bias accelerations at q̈ = 0.
+fn frames_of_interest(doc: &Doc) -> Value {
+    let frames: Map<String, Value> = doc
+        .frames_of_interest
+        .iter()
+        .map(|f| {
+            let o = json!({
+                "position": vector(&f.position),
+                "rotation": matrix(&f.rotation),
+                "jacobian": matrix(&f.jacobian),
+                "jacobian_body": matrix(&f.jacobian_body),
+                "bias": vector(&f.bias),
+                "bias_body": vector(&f.bias_body),
+            });
+            (f.name.clone(), o)
+        })
+        .collect();
+    Value::Object(frames)
 }
 
 fn body(b: &BodyDoc) -> Map<String, Value> {

@@ -105,6 +105,10 @@ struct Page {
     linear: Option<Linear>,
     numeric: Option<Numeric>,
     kinematics: Option<Kinematics>,
+    /// Per frame of interest: its name (text) and its definitions.
+    frames: Vec<[String; 2]>,
+    /// Per coordinate with limits: the coordinate, lower, upper, velocity, effort.
+    limits: Vec<[String; 5]>,
 }
 
 /// The constraints section: Φ, Ψ (each `None` if there are none), the dependent and
@@ -175,6 +179,8 @@ impl Page {
             linear: doc.linear.as_ref().map(|l| p.linear(doc, l)),
             numeric: doc.numeric.as_ref().map(numeric),
             kinematics: opts.kinematics.then(|| p.kinematics(doc)),
+            frames: doc.frames_of_interest.iter().map(|f| [text(&f.name), p.frame_of_interest(f)]).collect(),
+            limits: p.limits(doc),
         }
     }
 }

@@ -283,4 +283,41 @@ impl Printer<'_> {
         }
         self.define(&defs)
     }
+
+    /// A frame of interest: r_P, A_IK, the Jacobians and the bias accelerations.
+    pub(super) fn frame_of_interest(&self, f: &crate::emit::ir::FrameOfInterestDoc) -> String {
+        let col = |v: &[Expr]| v.iter().map(|e| vec![e.clone()]).collect::<ExprMatrix>();
+        let (r, b, bk) = (col(&f.position), col(&f.bias), col(&f.bias_body));
+        self.define(&[
+            Def::new("\\mathbf{r}_{P}", "(\\mathbf{r}_{P})", &r),
+            Def::new("\\mathbf{A}_{IK}", "(\\mathbf{A}_{IK})", &f.rotation),
+            Def::new("{}_{I}\\mathbf{J}", "({}_{I}\\mathbf{J})", &f.jacobian),
+            Def::new("{}_{K}\\mathbf{J}", "({}_{K}\\mathbf{J})", &f.jacobian_body),
+            Def::new("{}_{I}\\mathbf{b}", "({}_{I}\\mathbf{b})", &b),
+            Def::new("{}_{K}\\mathbf{b}", "({}_{K}\\mathbf{b})", &bk),
+        ])
+    }
+
+    /// The limits as table rows: the coordinate, then lower, upper, velocity, effort
+    /// (`--` where absent).
+    pub(super) fn limits(&self, doc: &Doc) -> Vec<[String; 5]> {
+        doc.limits
+            .iter()
+            .map(|l| {
+                let cell = |k: &str| {
+                    l.bounds
+                        .iter()
+                        .find(|(n, _, _)| n == k)
+                        .map_or("--".to_string(), |(_, e, _)| format!("${}$", self.expr(e)))
+                };
+                [
+                    format!("${}$", self.sym(&l.coordinate)),
+                    cell("lower"),
+                    cell("upper"),
+                    cell("velocity"),
+                    cell("effort"),
+                ]
+            })
+            .collect()
+    }
 }

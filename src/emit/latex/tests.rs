@@ -70,6 +70,8 @@ fn pendulum() -> Doc {
         }),
         constraints: None,
         qdot_quadratic: vec![],
+        frames_of_interest: vec![],
+        limits: vec![],
     }
 }
 

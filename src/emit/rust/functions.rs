@@ -104,6 +104,50 @@ impl Functions<'_> {
         self.function("pub fn jacobians", &[T, Q, P], ret, Sink::Fill { init, places }, exprs)
     }
 
+    /// `frame_pose_<name>`, `frame_jacobian_<name>` and `frame_bias_<name>` of a frame
+    /// of interest.
+    pub(super) fn frame_of_interest(&self, fr: &crate::emit::ir::FrameOfInterestDoc) -> FrameCtx {
+        let id = rust_ident(&fr.name).to_lowercase();
+        let (mut places, mut exprs): (Vec<String>, Vec<Expr>) =
+            fr.position.iter().enumerate().map(|(i, e)| (format!(".0[{i}]"), e.clone())).unzip();
+        let (p, e) = matrix_places(".1", &fr.rotation);
+        places.extend(p);
+        exprs.extend(e);
+        let init = "(SVector::<f64, 3>::zeros(), SMatrix::<f64, 3, 3>::zeros())".to_string();
+        let pose = self.function(
+            &format!("pub fn frame_pose_{id}"),
+            &[T, Q, P],
+            "(SVector<f64, 3>, SMatrix<f64, 3, 3>)",
+            Sink::Fill { init, places },
+            exprs,
+        );
+        let (mut places, mut exprs) = matrix_places(".0", &fr.jacobian);
+        let (p, e) = matrix_places(".1", &fr.jacobian_body);
+        places.extend(p);
+        exprs.extend(e);
+        let init = "(SMatrix::<f64, 6, NQ>::zeros(), SMatrix::<f64, 6, NQ>::zeros())".to_string();
+        let jacobian = self.function(
+            &format!("pub fn frame_jacobian_{id}"),
+            &[T, Q, P],
+            "(SMatrix<f64, 6, NQ>, SMatrix<f64, 6, NQ>)",
+            Sink::Fill { init, places },
+            exprs,
+        );
+        let (mut places, mut exprs): (Vec<String>, Vec<Expr>) =
+            fr.bias.iter().enumerate().map(|(i, e)| (format!(".0[{i}]"), e.clone())).unzip();
+        places.extend((0..6).map(|i| format!(".1[{i}]")));
+        exprs.extend(fr.bias_body.iter().cloned());
+        let init = "(SVector::<f64, 6>::zeros(), SVector::<f64, 6>::zeros())".to_string();
+        let bias = self.function(
+            &format!("pub fn frame_bias_{id}"),
+            &[T, Q, Qd, P],
+            "(SVector<f64, 6>, SVector<f64, 6>)",
+            Sink::Fill { init, places },
+            exprs,
+        );
+        FrameCtx { name: fr.name.clone(), pose, jacobian, bias }
+    }
+
     /// `M, C, G, K, N, F` of the linear model (and W, T_s, E of a constrained one; A and
     /// B zero).
     pub(super) fn coefficients(&self, l: &crate::emit::ir::LinearDoc) -> Function {

@@ -141,6 +141,67 @@ struct Context {
     jacobians: Function,
     linear: Option<LinearCtx>,
     constraints: Option<constraints::ConstraintsCtx>,
+    frames: Vec<FrameCtx>,
+    limits: Option<LimitsCtx>,
+}
+
+/// A frame of interest's functions.
+#[derive(Serialize)]
+struct FrameCtx {
+    name: String,
+    pose: Function,
+    jacobian: Function,
+    bias: Function,
+}
+
+/// The limits as constant arrays, one entry per coordinate.
+#[derive(Serialize)]
+struct LimitsCtx {
+    allow: Option<String>,
+    lower: String,
+    upper: String,
+    velocity: String,
+    effort: String,
+}
+
+/// The limits' arrays: each coordinate's bound at the parameters' defaults, infinite
+/// where the model gives none.
+fn limits(doc: &Doc) -> Option<LimitsCtx> {
+    if doc.limits.is_empty() {
+        return None;
+    }
+    let column = |key: &str, absent: f64| -> Vec<String> {
+        doc.coordinates
+            .iter()
+            .map(|q| {
+                let l = doc.limits.iter().find(|l| &l.coordinate == q);
+                let b = l.and_then(|l| l.bounds.iter().find(|(k, _, _)| k == key));
+                float(b.map_or(absent, |(_, _, v)| *v))
+            })
+            .collect()
+    };
+    let [lower, upper, velocity, effort] = [
+        ("lower", f64::NEG_INFINITY),
+        ("upper", f64::INFINITY),
+        ("velocity", f64::INFINITY),
+        ("effort", f64::INFINITY),
+    ]
+    .map(|(k, absent)| column(k, absent));
+    let allow = lower
+        .iter()
+        .chain(&upper)
+        .chain(&velocity)
+        .chain(&effort)
+        .any(|v| approximates_constant(v))
+        .then(|| "#[allow(clippy::approx_constant)]".to_string());
+    let arr = |name: &str, items: &[String]| array(&format!("pub const {name}: [f64; NQ] = "), items, ";", 0);
+    Some(LimitsCtx {
+        allow,
+        lower: arr("LOWER_LIMITS", &lower),
+        upper: arr("UPPER_LIMITS", &upper),
+        velocity: arr("VELOCITY_LIMITS", &velocity),
+        effort: arr("EFFORT_LIMITS", &effort),
+    })
 }
 
 /// A `Params` field.
@@ -246,6 +307,8 @@ impl Context {
                 coefficients: f.coefficients(l),
             }),
             constraints: doc.constraints.as_ref().map(|c| f.constraints(c)),
+            frames: doc.frames_of_interest.iter().map(|fr| f.frame_of_interest(fr)).collect(),
+            limits: limits(doc),
         }
     }
 }

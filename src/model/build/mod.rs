@@ -4,6 +4,7 @@
 mod bodies;
 mod constraints;
 mod frames;
+mod interest;
 mod positions;
 mod sections;
 
@@ -16,7 +17,7 @@ use super::read::{field_path, index_path, is_identifier, list, Fields, Reader};
 use super::symbols::{Kind, Scope, SymbolTable};
 use super::*;
 
-const FIELDS: [&str; 21] = [
+const FIELDS: [&str; 23] = [
     "format",
     "name",
     "description",
@@ -38,6 +39,8 @@ const FIELDS: [&str; 21] = [
     "outputs",
     "latex",
     "constraints",
+    "frames_of_interest",
+    "limits",
 ];
 
 struct Builder {
@@ -85,6 +88,8 @@ impl Builder {
         let outputs = self.outputs(&f);
         let latex = self.latex(&f);
         let constraints = self.constraints(&f, &coordinates);
+        let frames_of_interest = self.frames_of_interest(&f, &frame_names, &lookup);
+        let limits = self.limits(&f, &coordinates);
         Some(Model {
             name: name?,
             description,
@@ -107,6 +112,8 @@ impl Builder {
             outputs,
             latex,
             constraints,
+            frames_of_interest,
+            limits,
         })
     }
 
