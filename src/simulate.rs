@@ -9,6 +9,9 @@
 //! over registers with common subexpressions shared (one pass over each tree at
 //! compile time, none per step).
 
+mod limits;
+pub use limits::limit_warnings;
+
 use std::cell::RefCell;
 
 use nalgebra::{DMatrix, DVector};

@@ -59,6 +59,8 @@ fn project() -> &'static PathBuf {
             "//! The generated module.\n#![deny(missing_docs)]\n/// The UR5.\npub mod ur5 {\n    include!(\"ur5.rs\");\n}\n",
         );
         write_if_changed(&src.join("main.rs"), &readme_program());
+        std::fs::create_dir_all(src.join("bin")).unwrap();
+        write_if_changed(&src.join("bin/frames.rs"), FRAMES_PROGRAM);
         project_dir()
     })
 }
@@ -124,4 +126,56 @@ fn readme_gravity_drop_matches_pinocchio() {
     }
     // It moved: the arm falls.
     assert!(q_ref.iter().any(|x| x.abs() > 1.0));
+}
+
+/// Prints the generated frame functions of `tool0` and the limits at one state.
+const FRAMES_PROGRAM: &str = r#"use nalgebra::SVector;
+use ur5_check::ur5;
+
+fn main() {
+    let q = SVector::<f64, 6>::from_fn(|i, _| 0.3 * (i as f64 + 1.0).sin());
+    let qd = SVector::<f64, 6>::from_fn(|i, _| 0.7 * (i as f64 + 2.0).cos());
+    let p = ur5::Params::default();
+    let (r, a) = ur5::frame_pose_tool0(0.0, &q, &p);
+    let (j, jb) = ur5::frame_jacobian_tool0(0.0, &q, &p);
+    let (b, bb) = ur5::frame_bias_tool0(0.0, &q, &qd, &p);
+    let all: Vec<f64> = r.iter().chain(a.transpose().iter()).chain(j.transpose().iter()).chain(jb.transpose().iter())
+        .chain(b.iter()).chain(bb.iter()).chain(ur5::LOWER_LIMITS.iter()).chain(ur5::VELOCITY_LIMITS.iter()).copied().collect();
+    for x in all {
+        println!("{x:e}");
+    }
+}
+"#;
+
+/// The generated `frame_pose_tool0`, `frame_jacobian_tool0`, `frame_bias_tool0` and the
+/// limit constants against the derivation evaluated in the model's symbols (1e-12).
+#[test]
+fn generated_frame_functions_and_limits_match_the_derivation() {
+    let out = cargo(&["run", "--offline", "--quiet", "--bin", "frames"]);
+    let got: Vec<f64> = String::from_utf8(out.stdout).unwrap().lines().filter_map(|l| l.trim().parse().ok()).collect();
+    let urdf = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/ur5_robot.urdf");
+    let m = eomgen::model::from_str(&eomgen::import::urdf::import_file(&urdf).unwrap().json).unwrap();
+    let d = eomgen::derive(m.clone(), &eomgen::Options::default()).unwrap();
+    let mut env = eomgen::eval::Env::defaults(&m);
+    for (i, q) in m.coordinates.iter().enumerate() {
+        env.set(q, 0.3 * (i as f64 + 1.0).sin());
+        env.set(&format!("{q}_dot"), 0.7 * (i as f64 + 2.0).cos());
+    }
+    for (name, a) in &d.intermediates {
+        let v = env.num(a);
+        env.set(name, v);
+    }
+    let f = d.kinematics.frames_of_interest.iter().find(|f| f.name == "tool0").expect("tool0 is a frame of interest");
+    let mut expected: Vec<f64> = f.position.iter().map(|a| env.num(a)).collect();
+    expected.extend(f.rotation.iter().flatten().map(|a| env.num(a)));
+    expected.extend(f.jacobian.iter().flatten().map(|a| env.num(a)));
+    expected.extend(f.jacobian_body.iter().flatten().map(|a| env.num(a)));
+    expected.extend(f.bias.iter().chain(&f.bias_body).map(|a| env.num(a)));
+    let tau = 2.0 * std::f64::consts::PI;
+    expected.extend([-tau, -tau, -tau / 2.0, -tau, -tau, -tau]);
+    expected.extend([3.15, 3.15, 3.15, 3.2, 3.2, 3.2]);
+    assert_eq!(got.len(), expected.len());
+    for (k, (a, b)) in got.iter().zip(&expected).enumerate() {
+        assert!((a - b).abs() <= 1e-12 * b.abs().max(1.0), "value {k}: generated {a}, derivation {b}");
+    }
 }

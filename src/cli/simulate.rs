@@ -111,6 +111,9 @@ pub fn run(args: &Args) -> ExitCode {
     };
     let seconds = integration.elapsed().as_secs_f64();
     eprint!("{}", traj.report());
+    for w in simulate::limit_warnings(&d, &traj) {
+        eprintln!("warning: {w}");
+    }
     eprintln!(
         "integration: {seconds:.3} s, {:.3} µs per rhs evaluation (compiled evaluator of {} instructions, outputs included)",
         1e6 * seconds / f64::from(traj.steps.2.max(1)),

@@ -125,11 +125,11 @@ impl Functions<'_> {
         let (p, e) = matrix_places(".1", &fr.jacobian_body);
         places.extend(p);
         exprs.extend(e);
-        let init = "(SMatrix::<f64, 6, NQ>::zeros(), SMatrix::<f64, 6, NQ>::zeros())".to_string();
+        let init = "(FrameJacobian::zeros(), FrameJacobian::zeros())".to_string();
         let jacobian = self.function(
             &format!("pub fn frame_jacobian_{id}"),
             &[T, Q, P],
-            "(SMatrix<f64, 6, NQ>, SMatrix<f64, 6, NQ>)",
+            "(FrameJacobian, FrameJacobian)",
             Sink::Fill { init, places },
             exprs,
         );

@@ -227,8 +227,18 @@ pub(super) fn wrapped(line: String) -> String {
     let (head, value) = (&line[..at], &line[at + " = ".len()..]);
     let single = |s: &str| !s.contains('\n') && !s.contains(" = ");
     if single(head) && single(value) && 2 * INDENT.len() + value.len() <= MAX_WIDTH {
-        format!("{head} =\n{INDENT}{INDENT}{value}")
+        return format!("{head} =\n{INDENT}{INDENT}{value}");
+    }
+    // A binary operation of two names too wide for the next line: rustfmt breaks before
+    // the operator, after `head = a` if that fits, else with the value on the next line.
+    let parts: Vec<&str> = value.split(' ').collect();
+    if !(single(head) && parts.len() == 3 && ["+", "-", "*", "/"].contains(&parts[1])) {
+        return line;
+    }
+    let (a, op, b) = (parts[0], parts[1], parts[2]);
+    if head.len() + " = ".len() + a.len() <= MAX_WIDTH {
+        format!("{head} = {a}\n{INDENT}{INDENT}{op} {b}")
     } else {
-        line
+        format!("{head} =\n{INDENT}{INDENT}{a}\n{INDENT}{INDENT}{INDENT}{op} {b}")
     }
 }
