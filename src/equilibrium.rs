@@ -146,6 +146,15 @@ pub enum Error {
         /// The state.
         at: String,
     },
+    /// A row of h − Q at rest is the same non-zero value at every position tried: no
+    /// position balances it (a free body under gravity falls).
+    #[error("h − Q along `{coordinate}` is {residual:.6e} at rest wherever the coordinates are (the guess and four positions about it): nothing balances it, so there is no static equilibrium (a free-floating body under gravity falls)")]
+    Unbalanced {
+        /// The coordinate.
+        coordinate: String,
+        /// Its residual.
+        residual: f64,
+    },
     /// The equations cannot be compiled for evaluation.
     #[error("the equations cannot be evaluated: {0}")]
     Compile(String),
@@ -287,6 +296,24 @@ impl<'a> System<'a> {
     }
 }
 
+/// [`Error::Unbalanced`] for the first row of `f` (the residual at `q`) that is the
+/// same non-zero value at four further positions about `q`.
+fn unbalanced(m: &Model, sys: &System, q: &DVector<f64>, f: &DVector<f64>) -> Result<(), Error> {
+    let others: Vec<DVector<f64>> = (1..=4)
+        .map(|k| {
+            let dq = DVector::from_fn(q.len(), |i, _| 0.7 * ((k * (i + 1)) as f64 + 0.3 * k as f64).sin());
+            sys.residual(&(q + dq))
+        })
+        .collect();
+    for (i, &r) in f.iter().enumerate() {
+        let same = others.iter().all(|o| (o[i] - r).abs() <= 1e-12 * r.abs().max(1.0));
+        if r.is_finite() && r.abs() > 1e-9 && same {
+            return Err(Error::Unbalanced { coordinate: m.coordinates[i].clone(), residual: r });
+        }
+    }
+    Ok(())
+}
+
 fn show(m: &Model, q: &DVector<f64>) -> String {
     m.coordinates.iter().zip(q.iter()).map(|(n, x)| format!("{n} = {x:.6}")).collect::<Vec<_>>().join(", ")
 }
@@ -310,6 +337,9 @@ pub fn find(d: &Derivation, guess: &[f64]) -> Result<Equilibrium, Error> {
     let sys = System::new(d)?;
     let mut q = DVector::from_column_slice(guess);
     let mut f = sys.residual(&q);
+    if d.constraints.is_none() {
+        unbalanced(m, &sys, &q, &f)?;
+    }
     let start = f.amax();
     for steps in 0..=MAX_STEPS {
         if !f.iter().all(|x| x.is_finite()) {

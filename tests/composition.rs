@@ -577,3 +577,63 @@ fn every_model_class_through_every_consumer() {
     }
     eprintln!("{}", table.join("\n"));
 }
+
+/// The quadruped of tests/data/quadruped.urdf with `--floating-base`, through the
+/// consumers: `simulate` from rest falls freely (no joint moves, the trunk's height is
+/// 1 − g t²/2), and `--equilibrium` refuses with the reason: the weight along the
+/// trunk's height is balanced nowhere.
+#[test]
+fn a_floating_quadruped_falls_freely_and_has_no_equilibrium() {
+    let urdf = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/quadruped.urdf");
+    let options = eomgen::import::urdf::Options { floating_base: true, ..Default::default() };
+    let i = eomgen::import::urdf::import_file_with(&urdf, &options).unwrap_or_else(|e| panic!("{e}"));
+    let d = derive(eomgen::model::from_str(&i.json).unwrap());
+    let f = d.model.dof();
+    let mut z0 = vec![0.0; 2 * f];
+    z0[2] = 1.0;
+    z0[6 + 1] = 0.4; // fl_thigh_joint: an asymmetric pose
+    let traj = simulate::run(&d, &sim_options(z0.clone(), 0.2, 0.1), &mut |_| {}).unwrap_or_else(|e| panic!("{e}"));
+    let end = traj.states.last().unwrap();
+    for i in 0..2 * f {
+        let expected = if i == 2 {
+            1.0 - 9.81 * 0.2 * 0.2 / 2.0
+        } else if i == f + 2 {
+            -9.81 * 0.2
+        } else {
+            z0[i]
+        };
+        assert_close(end[i], expected, 1e-9, &format!("state {i} after 0.2 s"));
+    }
+    let e = equilibrium::find(&d, &z0[..f]).unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        "h − Q along `trunk_z` is 1.255680e2 at rest wherever the coordinates are (the guess and four positions about it): nothing balances it, so there is no static equilibrium (a free-floating body under gravity falls)"
+    );
+}
+
+/// `simulate` warns, with the joint and the time, where a trajectory leaves a position
+/// or velocity limit of the model's `limits`.
+#[test]
+fn leaving_a_limit_is_a_warning_with_time_and_joint() {
+    let m = eomgen::model::from_str(
+        r#"{"name": "pendulum", "coordinates": ["phi"], "parameters": {"m": 1, "l": 1, "g": 9.81},
+            "bodies": [{"name": "bob", "mass": "m", "position": ["l*sin(phi)", "0", "-l*cos(phi)"]}],
+            "gravity": ["0", "0", "-g"],
+            "limits": {"phi": {"lower": "-1/2", "upper": "pi/6", "velocity": "2", "effort": "5"}}}"#,
+    )
+    .unwrap();
+    let d = derive(m);
+    let traj = simulate::run(&d, &sim_options(vec![0.0, 1.7], 1.0, 0.01), &mut |_| {}).unwrap();
+    assert_eq!(
+        simulate::limit_warnings(&d, &traj),
+        ["`phi` leaves its position limits [-0.5, 0.5235987755982988] at t = 0.4099 s",]
+    );
+    let traj = simulate::run(&d, &sim_options(vec![0.4, 2.5], 1.0, 0.01), &mut |_| {}).unwrap();
+    assert_eq!(
+        simulate::limit_warnings(&d, &traj),
+        [
+            "`phi` leaves its position limits [-0.5, 0.5235987755982988] at t = 0.0517 s",
+            "`phi` leaves its velocity limit |phi_dot| <= 2 at t = 0.0000 s",
+        ]
+    );
+}
