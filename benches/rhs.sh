@@ -4,9 +4,10 @@
 #
 #   export CARGO_TARGET_DIR=/work/target   # the shared target directory (default: target)
 #   flock /tmp/eomgen-release.lock cargo build --release
-#   flock /tmp/eomgen-release.lock benches/rhs.sh [MODEL] [RUNS]
+#   flock /tmp/eomgen-release.lock benches/rhs.sh [MODEL] [RUNS] [--floating-base]
 #       MODEL: ROBOT.urdf (default tests/data/ur5_robot.urdf) or an eomgen/1 model (.json);
-#       RUNS default 10
+#       RUNS default 10; --floating-base: the URDF's root floats (import --floating-base,
+#       Pinocchio's free flyer; e.g. benches/rhs.sh tests/data/quadruped.urdf 10 --floating-base)
 #
 # 1. Times the release binary, RUNS times each (min and median, wall clock): `eomgen
 #    import urdf` (URDF only) and `eomgen derive --emit rust`. Every eomgen run takes the
@@ -24,6 +25,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 model=${1:-tests/data/ur5_robot.urdf}
 runs=${2:-10}
+floating=${3:-}
 target=$(realpath -m "${CARGO_TARGET_DIR:-target}")
 bin=$target/release/eomgen
 # The scratch crate and its builds live inside the one target directory.
@@ -36,8 +38,8 @@ case "$model" in
     json="$out/model.json"
     : > "$out/import.times"
     for _ in $(seq "$runs"); do
-        flock "$lock" bash -c 't0=$(date +%s.%N); "$0" import urdf "$1" -o "$2" 2>/dev/null; t1=$(date +%s.%N); echo "$t1 - $t0" | bc' \
-            "$bin" "$model" "$json" >> "$out/import.times"
+        flock "$lock" bash -c 't0=$(date +%s.%N); "$0" import urdf "$1" -o "$2" $3 2>/dev/null; t1=$(date +%s.%N); echo "$t1 - $t0" | bc' \
+            "$bin" "$model" "$json" "$floating" >> "$out/import.times"
     done
     echo "import urdf: $(stats < "$out/import.times")"
     ;;
@@ -97,7 +99,7 @@ for variant in wheel; do
         echo "building $exe (minutes: Pinocchio's templates)"
         g++ "${flags[@]}" "${extra[@]}" "$src" -o "$exe" "${libs[@]}" 2> "$exe.log" || { cat "$exe.log"; exit 1; }
     fi
-    "$exe" "$model" | tee "$out/aba_$variant.txt"
+    "$exe" "$model" ${floating:+--floating} | tee "$out/aba_$variant.txt"
 done
 "$py" - "$out" <<'PY'
 import sys
@@ -112,4 +114,4 @@ for v in ("wheel",):
     d = max(abs(a - b) / max(1.0, abs(b)) for a, b in zip(ours, theirs))
     print(f"rhs qdd against Pinocchio's aba ({v}): largest difference {d:.1e} (per entry, relative above 1)")
 PY
-"$py" benches/pinocchio_urdf.py "$model" --time --states 1
+[ -n "$floating" ] || "$py" benches/pinocchio_urdf.py "$model" --time --states 1

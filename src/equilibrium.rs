@@ -148,7 +148,7 @@ pub enum Error {
     },
     /// A row of h − Q at rest is the same non-zero value at every position tried: no
     /// position balances it (a free body under gravity falls).
-    #[error("h − Q along `{coordinate}` is {residual:.6e} at rest wherever the coordinates are (the guess and four positions about it): nothing balances it, so there is no static equilibrium (a free-floating body under gravity falls)")]
+    #[error("h − Q along `{coordinate}` is {residual:.6e} at rest wherever the coordinates are (the guess and four positions about it): nothing balances it, so there is no static equilibrium (as for a free-floating body under gravity)")]
     Unbalanced {
         /// The coordinate.
         coordinate: String,

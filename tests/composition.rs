@@ -607,7 +607,7 @@ fn a_floating_quadruped_falls_freely_and_has_no_equilibrium() {
     let e = equilibrium::find(&d, &z0[..f]).unwrap_err();
     assert_eq!(
         e.to_string(),
-        "h − Q along `trunk_z` is 1.255680e2 at rest wherever the coordinates are (the guess and four positions about it): nothing balances it, so there is no static equilibrium (a free-floating body under gravity falls)"
+        "h − Q along `trunk_z` is 1.255680e2 at rest wherever the coordinates are (the guess and four positions about it): nothing balances it, so there is no static equilibrium (as for a free-floating body under gravity)"
     );
 }
 

@@ -151,14 +151,18 @@ fn no_equilibrium_and_a_singular_stiffness_are_errors_with_the_state() {
     let e = find(&d, &[0.3, 1.0]).unwrap();
     assert_eq!(e.point, vec![0.0, 1.0]);
     assert_eq!(e.free, 1);
-    // Nothing holds anything and something pushes: no equilibrium, no step.
+    // Nothing holds anything and something pushes: no equilibrium, and the error says
+    // that h − Q along x is the same everywhere (issue 26; before, a singular stiffness).
     let d = derive(model(
         r#"{"name": "pushed", "coordinates": ["x"], "parameters": {"m": 1},
             "bodies": [{"name": "p", "mass": "m", "position": ["x", "0", "0"]}],
             "generalized_forces": ["1"]}"#,
     ));
     let err = find(&d, &[0.3]).unwrap_err();
-    assert!(err.contains("the stiffness ∂(h − Q)/∂q is singular at x = 0.300000"), "{err}");
+    assert_eq!(
+        err,
+        "h − Q along `x` is -1.000000e0 at rest wherever the coordinates are (the guess and four positions about it): nothing balances it, so there is no static equilibrium (as for a free-floating body under gravity)"
+    );
     // τ = m g l at φ = π/2: a degenerate equilibrium (a zero pole) is still found.
     let d = derive(torqued(2.0 * 9.81 * 0.5));
     let e = find(&d, &[std::f64::consts::FRAC_PI_2]).unwrap();
