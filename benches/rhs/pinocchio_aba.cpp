@@ -9,7 +9,6 @@
 // in the root's frame) before timing, and the printed ddq is mapped back to eomgen's
 // q'' = T^-1 (a - T' q') after it.
 #include <pinocchio/algorithm/aba.hpp>
-#include <pinocchio/multibody/joint/joint-free-flyer.hpp>
 #include <pinocchio/parsers/urdf.hpp>
 
 #include <chrono>

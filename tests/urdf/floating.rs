@@ -67,7 +67,7 @@ fn velocity_map(q: &[f64], qd: &[f64]) -> (DMatrix<f64>, DVector<f64>) {
 }
 
 fn matrix(v: &serde_json::Value) -> DMatrix<f64> {
-    let rows: Vec<Vec<f64>> = v.as_array().unwrap().iter().map(|r| floats(r)).collect();
+    let rows: Vec<Vec<f64>> = v.as_array().unwrap().iter().map(floats).collect();
     DMatrix::from_fn(rows.len(), rows[0].len(), |i, j| rows[i][j])
 }
 
