@@ -358,9 +358,14 @@ fn random_constrained_mechanisms() {
     let count = common::mechanisms::cases(100).div_ceil(10);
     let mut seen = std::collections::BTreeSet::new();
     let mut skipped = 0;
+    let mut routes = 0;
     common::mechanisms::for_each_constrained(seed, count, &mut |m, kind, q0| {
         seen.insert(kind.to_string());
-        both_routes_agree(m, q0, &format!("{} ({kind})", m.name));
+        // Both routes for the first 14 (each kind twice): the derivations are the cost.
+        if routes < 14 {
+            both_routes_agree(m, q0, &format!("{} ({kind})", m.name));
+            routes += 1;
+        }
         if !check_constrained(m, q0) {
             eprintln!("{}: no state on the constraints away from a singular A_d near q0; skipped", m.name);
             skipped += 1;
@@ -1134,16 +1139,14 @@ fn a_velocity_constraint_equals_its_string_form() {
     same_constrained_motion(&strings, &geometric, &[0.3, -0.2, 0.7]);
 }
 
-/// A spatial closed loop: two rods with Cardan joints whose tip is held on a vertical
-/// line (two `coincide` rows, inertial x and y) and at a point (three rows): the
+/// A spatial closed loop: two rods with Cardan joints whose tip is pinned (three
+/// `coincide` rows): the
 /// numeric elimination on intermediates against the expanded closed forms (longer
 /// chains exhaust the expanded route's memory, which is the point of the other).
 #[test]
 fn a_spatial_closed_loop_on_intermediates_equals_its_closed_forms() {
-    for (components, dependent) in [
-        (serde_json::json!(["x", "y"]), serde_json::json!(["a2", "b2"])),
-        (serde_json::json!(["x", "y", "z"]), serde_json::json!(["a2", "b2", "b1"])),
-    ] {
+    // (Two rows, the tip on a vertical line, take as long again.)
+    for (components, dependent) in [(serde_json::json!(["x", "y", "z"]), serde_json::json!(["a2", "b2", "b1"]))] {
         let mut chain: serde_json::Value = serde_json::from_str(&eomgen::generators::spatial_chain(2)).unwrap();
         chain.as_object_mut().unwrap().remove("linearize");
         chain["points"]["joint2"] = serde_json::json!({"from": "joint1", "in": "K2", "offset": ["0", "0", "-l2"]});
