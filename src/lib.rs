@@ -410,11 +410,15 @@ fn derive_on_intermediates(
             Some(l)
         }
     };
+    // Only a constrained linear model is written in entries; the others are closed forms
+    // in the parameters and t (compiling the whole list for them is what costs).
+    let on_entries = !reference_entries.is_empty();
     let intermediates: Vec<(String, symbolica::atom::Atom)> =
         out.tape.entries().map(|(n, d)| (n.to_string(), d.clone())).chain(reference_entries).collect();
     let numeric = linearized.as_ref().map(|l| {
         progress("state space");
-        state_space::derive_on(&model, &intermediates, l, options.dt)
+        let named: &[(String, symbolica::atom::Atom)] = if on_entries { &intermediates } else { &[] };
+        state_space::derive_on(&model, named, l, options.dt)
     });
     let warnings =
         diagnostics::check_on(&model, &out.energies, &out.eom, linearized.as_ref(), &out.tape, &intermediates);
