@@ -1140,23 +1140,20 @@ fn a_velocity_constraint_equals_its_string_form() {
 }
 
 /// A spatial closed loop: two rods with Cardan joints whose tip is pinned (three
-/// `coincide` rows): the
-/// numeric elimination on intermediates against the expanded closed forms (longer
-/// chains exhaust the expanded route's memory, which is the point of the other).
+/// `coincide` rows): the numeric elimination on intermediates against the expanded
+/// closed forms (longer chains exhaust the expanded route's memory, which is the point
+/// of the other route).
 #[test]
 fn a_spatial_closed_loop_on_intermediates_equals_its_closed_forms() {
-    // (Two rows, the tip on a vertical line, take as long again.)
-    for (components, dependent) in [(serde_json::json!(["x", "y", "z"]), serde_json::json!(["a2", "b2", "b1"]))] {
-        let mut chain: serde_json::Value = serde_json::from_str(&eomgen::generators::spatial_chain(2)).unwrap();
-        chain.as_object_mut().unwrap().remove("linearize");
-        chain["points"]["joint2"] = serde_json::json!({"from": "joint1", "in": "K2", "offset": ["0", "0", "-l2"]});
-        chain["constraints"] = serde_json::json!({
-            "coincide": [{"a": "joint2", "b": ["0.2", "0.1", "-0.6"], "components": components}],
-            "dependent": dependent,
-        });
-        let m = model::from_str(&chain.to_string()).unwrap();
-        both_routes_agree(&m, &[0.3, 0.2, -0.4, 0.5], "closed spatial loop");
-    }
+    let mut chain: serde_json::Value = serde_json::from_str(&eomgen::generators::spatial_chain(2)).unwrap();
+    chain.as_object_mut().unwrap().remove("linearize");
+    chain["points"]["joint2"] = serde_json::json!({"from": "joint1", "in": "K2", "offset": ["0", "0", "-l2"]});
+    chain["constraints"] = serde_json::json!({
+        "coincide": [{"a": "joint2", "b": ["0.2", "0.1", "-0.6"]}],
+        "dependent": ["a2", "b2", "b1"],
+    });
+    let m = model::from_str(&chain.to_string()).unwrap();
+    both_routes_agree(&m, &[0.3, 0.2, -0.4, 0.5], "closed spatial loop");
 }
 
 /// Bad geometric constraints: each error names its field and says what to write.
