@@ -1182,6 +1182,9 @@ fn geometric_constraint_errors_name_their_fields() {
         "",
     ));
     assert!(e.contains("`constraints.rolling[0].body`: the wheel `b` has no `frame`"), "{e}");
+    let wheel = r#"{"rolling": [{"body": "b", "axis": "y", "radius": "l", "plane": {"normal": ["0", "0", "0"]}}], "dependent": ["x_dot", "y_dot"]}"#;
+    let e = error(&plane(wheel, ""));
+    assert!(e.contains("`constraints.rolling[0].plane.normal`: the plane's normal is the zero vector"), "{e}");
     let e = error(&plane(r#"{"velocity": [{"point": "b"}], "dependent": ["x_dot"]}"#, ""));
     assert!(e.contains("`constraints.velocity[0]`") && e.contains("direction"), "{e}");
     // Counts: a coincide row per component.
@@ -1199,4 +1202,25 @@ fn geometric_constraint_errors_name_their_fields() {
         e.contains("`linearize.point`: the reference violates the constraint `constraints.coincide[0].components[0]`"),
         "{e}"
     );
+}
+
+/// Composition: `--equilibrium` of a closed loop reduced on intermediates finds the
+/// point and poles of the closed forms (the four-bar hanging under gravity).
+#[test]
+fn equilibrium_of_a_loop_on_intermediates_equals_the_closed_forms() {
+    let found = |form| {
+        let options = eomgen::Options { form, equilibrium: Some(vec![1.2, 0.5, 1.7]), ..Default::default() };
+        let d = eomgen::derive(constrained("four_bar"), &options).unwrap_or_else(|e| panic!("{form:?}: {e}"));
+        d.equilibrium.expect("an equilibrium")
+    };
+    let (e, i) = (found(eomgen::Form::Expanded), found(eomgen::Form::Intermediates));
+    assert!(e.residual < 1e-9 && i.residual < 1e-9);
+    for (x, y) in e.point.iter().zip(&i.point) {
+        assert!(close(*x, *y, 1e-9), "point {:?} vs {:?}", e.point, i.point);
+    }
+    assert!(!e.poles.is_empty());
+    assert_eq!(e.poles.len(), i.poles.len());
+    for (x, y) in e.poles.iter().zip(&i.poles) {
+        assert!(close(x.re, y.re, 1e-7) && close(x.im, y.im, 1e-7), "poles {:?} vs {:?}", e.poles, i.poles);
+    }
 }

@@ -165,7 +165,16 @@ impl Builder {
                 let pf = self.r.object(p, &pp, &["normal", "height"], &[])?;
                 let normal = match pf.get("normal") {
                     None => Some([Expr::int(0), Expr::int(0), Expr::int(1)]),
-                    Some(n) => self.vec3(n, &pf.path("normal"), Scope::Constant),
+                    Some(n) => self.vec3(n, &pf.path("normal"), Scope::Constant).filter(|v| {
+                        let zero = v.iter().all(Expr::is_zero);
+                        if zero {
+                            self.r.push(
+                                Problem::new(&pf.path("normal"), "the plane's normal is the zero vector")
+                                    .hint("give the direction normal to the plane, e.g. [\"0\", \"0\", \"1\"]"),
+                            );
+                        }
+                        !zero
+                    }),
                 };
                 let height = match pf.get("height") {
                     None => Some(Expr::int(0)),
