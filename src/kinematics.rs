@@ -367,3 +367,30 @@ fn frame(s: &Symbols, f: &Frame, parent: Option<&Rotation>) -> Rotation {
         omega_body,
     }
 }
+
+/// Turns every inertia written in an `inertia_frame` H into the components of the
+/// body's frame K: I_K = A_KH I_H A_KHᵀ, A_KH = A_CKᵀ A_CH through the frames' nearest
+/// common ancestor C (the builder has checked that no frame between them moves).
+pub fn inertia_in_body_frames(m: &mut Model) {
+    let s = Symbols::of(m);
+    let down_from_common = |a: usize, b: usize| -> (M3, M3) {
+        let (below_a, below_b) = crate::model::frames_between(&m.frames, a, b);
+        let rotation = |chain: &[usize]| {
+            chain.iter().rev().fold(identity(), |acc, &k| mat_mul(&acc, &relative(&s, &m.frames[k].orientation).0))
+        };
+        (rotation(&below_a), rotation(&below_b))
+    };
+    let mut updates = Vec::new();
+    for (i, b) in m.bodies.iter().enumerate() {
+        let (Some(k), Some(h), Some(inertia)) = (b.frame, b.inertia_frame, &b.inertia) else { continue };
+        let (a_ck, a_ch) = down_from_common(k, h);
+        let a_kh = mat_mul(&transpose(&a_ck), &a_ch);
+        let i_h: M3 = inertia.clone().map(|r| r.map(|x| cas::to_atom(&x)));
+        let i_k = mat_mul(&mat_mul(&a_kh, &i_h), &transpose(&a_kh));
+        updates.push((i, i_k.map(|r| r.map(|x| cas::to_expr(&simplify(&x))))));
+    }
+    for (i, i_k) in updates {
+        m.bodies[i].inertia = Some(i_k);
+        m.bodies[i].inertia_frame = None;
+    }
+}

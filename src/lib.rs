@@ -301,6 +301,8 @@ pub fn derive_with_progress(
     options: &Options,
     progress: &mut dyn FnMut(&str),
 ) -> Result<Derivation, DeriveError> {
+    let mut model = model;
+    kinematics::inertia_in_body_frames(&mut model);
     let undefined = undefined_expressions(&model);
     if !undefined.is_empty() {
         return Err(DeriveError::Inconsistent { model: model.name.clone(), problems: undefined });

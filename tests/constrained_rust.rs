@@ -32,6 +32,9 @@ fn tape_models() -> Vec<(String, eomgen::model::Model)> {
     chain.as_object_mut().unwrap().remove("linearize");
     chain["gravity"] = serde_json::json!(["0", "0", "0"]);
     out.push(("closed_chain".to_string(), eomgen::model::from_str(&chain.to_string()).unwrap()));
+    // The Whipple bicycle (issue 24), on intermediates by Auto.
+    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/constrained/bicycle.json");
+    out.push(("bicycle".to_string(), eomgen::model::load(&p).unwrap()));
     out
 }
 
@@ -81,9 +84,9 @@ macro_rules! simulate {
 }
 
 macro_rules! linear {
-    ($m:ident) => {{
+    ($m:ident $(, $t:expr)?) => {{
         use $m::*;
-        let lin = linear(&Params::default());
+        let lin = linear($($t,)? &Params::default());
         let all: Vec<String> = lin.a.iter().chain(lin.b.iter()).map(|x| format!("{x:e}")).collect();
         println!("{} linear {}", stringify!($m), all.join(" "));
     }};
@@ -118,10 +121,14 @@ fn main() {
     simulate!(slider_crank_tape, [0.4, 0.1, 0.35], [5.0]);
     simulate!(rolling_disc_tape, [0.0, 0.0, 0.0, 0.3, 0.0], [0.5, 0.0, 6.0]);
     simulate!(closed_chain, [0.0, 0.3, 0.0, 0.0, 0.0, -0.6, 0.0, 0.0], [0.02, -0.01, 0.01, 0.02, -0.004]);
+    // The bicycle at 5 m/s (thR_dot = -v/rR) with a roll-rate kick: self-stable, T + V kept.
+    simulate!(bicycle, [0.0; 8], [0.5, -5.0 / 0.3, 0.0]);
     // The linear models (column-major A then B).
     linear!(rolling_wheel);
     linear!(slider_crank);
     linear!(slider_crank_tape);
+    // Its reference moves with t (x = v t, the wheel angles): `linear` takes t.
+    linear!(bicycle, 0.0);
 }
 "#;
 
@@ -202,7 +209,7 @@ fn generated_constrained_models_simulate_and_conserve() {
     }
     // On named intermediates (numeric elimination of A_d) the same, and the closed
     // spatial chain keeps its loop and its energy.
-    for m in ["four_bar_tape", "slider_crank_tape", "closed_chain"] {
+    for m in ["four_bar_tape", "slider_crank_tape", "closed_chain", "bicycle"] {
         let proj = format!("{m} projected=true");
         assert!(value(&out, &proj, "drift") < 1e-8, "{out}");
         assert!(value(&out, &format!("{m} projected=false"), "energy") < 1e-6, "{out}");
@@ -211,15 +218,21 @@ fn generated_constrained_models_simulate_and_conserve() {
     // The loop moves freely (no gravity, no force): T is constant to rounding.
     let e0 = value(&out, "closed_chain projected=false", "e0");
     assert!(value(&out, "closed_chain projected=false", "energy") < 1e-10 * e0, "{out}");
+    // The bicycle: conservative (the rolling constraints do no work).
+    let e0 = value(&out, "bicycle projected=false", "e0");
+    assert!(value(&out, "bicycle projected=true", "energy") < 1e-9 * e0.abs(), "{out}");
     // SymPy's rolling disc: nonholonomic only, so no drift; the energy is kept by RK4.
     assert!(value(&out, "rolling_disc projected=false", "energy") < 1e-8, "{out}");
     assert!(value(&out, "rolling_disc projected=true", "drift") == 0.0, "{out}");
     assert!(value(&out, "disc_on_incline lambda", "lambda") < 1e-12, "{out}");
     assert!(value(&out, "rolling_wheel closed_form", "closed_form") < 1e-12, "{out}");
     // The generated linear models: A and B equal the derivation's numeric section.
-    for (name, file) in
-        [("rolling_wheel", "rolling_wheel"), ("slider_crank", "slider_crank"), ("slider_crank_tape", "slider_crank")]
-    {
+    for (name, file) in [
+        ("rolling_wheel", "rolling_wheel"),
+        ("slider_crank", "slider_crank"),
+        ("slider_crank_tape", "slider_crank"),
+        ("bicycle", "bicycle"),
+    ] {
         let line = out.lines().find(|l| l.starts_with(&format!("{name} linear "))).expect("a linear line");
         let got: Vec<f64> = line.split_whitespace().skip(2).map(|w| w.parse().unwrap()).collect();
         let p = Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("examples/constrained/{file}.json"));

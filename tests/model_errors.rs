@@ -370,3 +370,28 @@ bad!(
     ),
     "`<input>` is not a valid eomgen/1 model (3 problems):\n- `forces[0].point`: unknown point `elbw`\n   hint: did you mean `elbow`?\n- `forces[1].point`: unknown point `c`\n   hint: `c` is a body; use \"body\": \"c\" for a force at its centre of mass\n- `forces[2].point.from`: unknown point or body `elbo`\n   hint: did you mean `elbow`?"
 );
+
+/// A body in frame F = A y(lam) z(q) whose inertia is written in `frame`.
+fn inertia_in(frame: &str, inertia: bool) -> String {
+    let inertia = if inertia { r#", "inertia": ["1", "2", "3"]"# } else { "" };
+    format!(
+        r#"{{"name": "a", "coordinates": ["q"], "parameters": {{"m": 1, "lam": 0.3}}, "frames": {{"A": {{"rotation": [["x", "0.1"]]}}, "F": {{"parent": "A", "rotation": [["y", "lam"], ["z", "q"]]}}, "H": {{"parent": "F", "rotation": [["y", "-lam"]]}}}}, "bodies": [{{"name": "b", "mass": "m", "position": ["0", "0", "0"], "frame": "F"{inertia}, "inertia_frame": "{frame}"}}]}}"#
+    )
+}
+
+#[test]
+fn an_inertia_frame_is_a_constant_rotation_away_from_the_body() {
+    assert!(model::from_str(&inertia_in("H", true)).is_ok());
+    assert_eq!(
+        error(&inertia_in("A", true)),
+        "`<input>` is not a valid eomgen/1 model (1 problem):\n- `bodies[0].inertia_frame`: frame `A` is not a constant rotation away from the body's frame `F`: frame `F` between them turns with a coordinate or time\n   hint: give the inertia in a frame fixed to the body (its `frame` followed or preceded by constant rotations only)"
+    );
+    assert_eq!(
+        error(&inertia_in("H", false)),
+        "`<input>` is not a valid eomgen/1 model (1 problem):\n- `bodies[0].inertia_frame`: an `inertia_frame` needs an `inertia` (the tensor written in it)\n   hint: add \"inertia\" or remove \"inertia_frame\""
+    );
+    assert_eq!(
+        error(&inertia_in("G", true)),
+        "`<input>` is not a valid eomgen/1 model (1 problem):\n- `bodies[0].inertia_frame`: unknown frame `G`\n   hint: the frames are `A`, `F`, `H`"
+    );
+}

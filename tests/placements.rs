@@ -257,3 +257,37 @@ fn placement_rotations_equal_the_kinematic_rotations() {
         }
     }
 }
+
+/// `inertia_frame` (Addition round 3): an inertia written in a frame a constant
+/// rotation away from the body's frame gives exactly the equations of the same body
+/// whose frame is that one (same angular velocity, the tensor in its own components):
+/// the fork of a bicycle, F = A y(lam) z(delta) with its inertia in H = F y(-lam), and
+/// the other way round, the body frame a constant rotation below the inertia's frame.
+#[test]
+fn an_inertia_frame_equals_the_body_in_that_frame() {
+    let frames = r#""frames": {"A": {"rotation": [["z", "psi"], ["x", "phi"]]}, "F": {"parent": "A", "rotation": [["y", "lam"], ["z", "delta"]]}, "H": {"parent": "F", "rotation": [["y", "-lam"]]}, "G": {"parent": "F", "rotation": [["x", "beta"]]}}"#;
+    let model = |frame: &str, extra: &str| {
+        format!(
+            r#"{{"name": "fork", "coordinates": ["psi", "phi", "delta"], "parameters": {{"m": 2, "lam": 0.3, "beta": 0.7, "a": 0.4, "Ixx": 0.05, "Iyy": 0.06, "Izz": 0.007, "Ixz": -0.008, "g": 9.81}}, {frames}, "bodies": [{{"name": "fork", "mass": "m", "position": {{"in": "F", "offset": ["a", "0", "-a"]}}, "frame": "{frame}", "inertia": [["Ixx", "0", "Ixz"], ["0", "Iyy", "0"], ["Ixz", "0", "Izz"]]{extra}}}], "gravity": ["0", "0", "g"]}}"#
+        )
+    };
+    assert_equivalent(&model("F", r#", "inertia_frame": "H""#), &model("H", ""));
+    // The body's frame G = F x(beta) below the inertia's frame: equal in value (the
+    // expanded forms differ by cos⁴β + 2 cos²β sin²β + sin⁴β = 1, which the simplifier
+    // does not take).
+    let (a, b) = (run(common::model(&model("G", r#", "inertia_frame": "F""#))), run(common::model(&model("F", ""))));
+    let mut rng = Rng::new(26);
+    for _ in 0..5 {
+        let env = random_state(&a.model, &mut rng);
+        for i in 0..3 {
+            assert_close(env.num(&a.eom.h[i]), env.num(&b.eom.h[i]), 1e-12, &format!("h[{i}]"));
+            for j in 0..3 {
+                let (x, y) = (env.num(&a.eom.mass_matrix[i][j]), env.num(&b.eom.mass_matrix[i][j]));
+                assert_close(x, y, 1e-12, &format!("M[{i}][{j}]"));
+            }
+        }
+    }
+    // Teeth: the inertia in H is not the inertia in F.
+    let (a, b) = (run(common::model(&model("F", r#", "inertia_frame": "H""#))), run(common::model(&model("F", ""))));
+    assert!(!simplify(&(&a.eom.mass_matrix[0][0] - &b.eom.mass_matrix[0][0])).is_zero());
+}

@@ -159,7 +159,29 @@ pub fn constrained(
     let mut l = linearize::constrained::derive_with(model, s, r, lin, &here, &deriv)?;
     drop(reference);
     numeric_residual(model, tape, &named, &mut l);
+    l.time_variant |= reads_time(&l, tape, &named, &s.t);
     Ok((l, named))
+}
+
+/// Whether the matrices of a linear model written in named entries depend on t through
+/// them (a reference that moves with time: its values are entries of t): the generated
+/// `linear_coefficients` then takes t.
+fn reads_time(l: &Linearized, tape: &Tape, named: &Tape, t: &str) -> bool {
+    let mut timed: std::collections::HashSet<Symbol> = std::collections::HashSet::new();
+    let t = cas::symbol(t);
+    for (name, def) in tape.entries().chain(named.entries()) {
+        if cas::symbols_in(def).iter().any(|x| *x == t || timed.contains(x)) {
+            timed.insert(cas::symbol(name));
+        }
+    }
+    let mut matrices = vec![&l.m, &l.c, &l.g, &l.k, &l.n, &l.f];
+    if let Some(c) = &l.constrained {
+        matrices.extend([&c.tangent, &c.velocity_map, &c.position_rates]);
+    }
+    matrices
+        .iter()
+        .flat_map(|m| m.iter().flatten())
+        .any(|e| cas::symbols_in(e).iter().any(|x| *x == t || timed.contains(x)))
 }
 
 /// The residual of a linear model written in named entries is judged by its value at

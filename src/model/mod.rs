@@ -248,6 +248,25 @@ pub enum Orientation {
     Matrix([[Expr; 3]; 3]),
 }
 
+/// The frames whose rotations lie between frames `a` and `b`: each one's chain of
+/// parents up to (not including) their nearest common ancestor (the inertial frame if
+/// none), from `a` (resp. `b`) upwards. A_CA is the product of the first chain's
+/// relative rotations taken from its end.
+pub fn frames_between(frames: &[Frame], a: usize, b: usize) -> (Vec<usize>, Vec<usize>) {
+    let up = |mut k: usize| {
+        let mut chain = vec![k];
+        while let Some(p) = frames[k].parent {
+            chain.push(p);
+            k = p;
+        }
+        chain
+    };
+    let (ua, ub) = (up(a), up(b));
+    let common = ua.iter().find(|k| ub.contains(k)).copied();
+    let below = |chain: Vec<usize>| chain.into_iter().take_while(|k| Some(*k) != common).collect();
+    (below(ua), below(ub))
+}
+
 /// A body-fixed frame.
 #[derive(Clone, Debug)]
 pub struct Frame {
@@ -273,6 +292,11 @@ pub struct Body {
     pub frame: Option<usize>,
     /// Inertia tensor about S in body components (rigid bodies only).
     pub inertia: Option<[[Expr; 3]; 3]>,
+    /// Optional field `inertia_frame` (Addition round 3): the frame (index into
+    /// [`Model::frames`]) in whose components `inertia` is written, a constant rotation
+    /// away from `frame`. [`crate::derive()`] turns such an inertia into body components
+    /// first, so that every stage reads `inertia` in the body's frame.
+    pub inertia_frame: Option<usize>,
     /// Optional field `reference_point`: the body described from a point A, so that T
     /// takes the form with the coupling term (notes 3.127).
     pub reference_point: Option<ReferencePoint>,

@@ -33,7 +33,7 @@ impl Builder {
         let f = self.r.object(
             j,
             path,
-            &["name", "mass", "position", "frame", "inertia", "reference_point"],
+            &["name", "mass", "position", "frame", "inertia", "inertia_frame", "reference_point"],
             &["name", "mass", "position"],
         )?;
         let name = f.get("name").and_then(|n| self.r.string(n, &f.path("name")));
@@ -58,6 +58,23 @@ impl Builder {
             }
             _ => None,
         };
+        let inertia_frame =
+            f.get("inertia_frame").and_then(|fr| self.r.string(fr, &f.path("inertia_frame"))).and_then(|fr| {
+                let i = frames.iter().position(|n| *n == fr);
+                if i.is_none() {
+                    self.unknown_name(&f.path("inertia_frame"), "frame", fr, frames);
+                }
+                i
+            });
+        if f.get("inertia_frame").is_some() && f.get("inertia").is_none() {
+            self.r.push(
+                Problem::new(
+                    &f.path("inertia_frame"),
+                    "an `inertia_frame` needs an `inertia` (the tensor written in it)",
+                )
+                .hint("add \"inertia\" or remove \"inertia_frame\""),
+            );
+        }
         let reference_point =
             f.get("reference_point").and_then(|rp| self.reference_point(rp, &f.path("reference_point")));
         if reference_point.is_some() && f.get("inertia").is_none() {
@@ -73,9 +90,43 @@ impl Builder {
             position: Placement::inertial([zero(), zero(), zero()]),
             frame,
             inertia,
+            inertia_frame,
             reference_point,
         };
         Some((body, position))
+    }
+
+    /// Each `inertia_frame` must be a constant rotation away from its body's `frame`:
+    /// no frame on the path between the two (through their nearest common ancestor)
+    /// may turn with a coordinate or with time.
+    pub(super) fn check_inertia_frames(&mut self, frames: &[Frame], bodies: &[Body], coordinates: &[String]) {
+        for (i, b) in bodies.iter().enumerate() {
+            let (Some(k), Some(h)) = (b.frame, b.inertia_frame) else { continue };
+            let (below_k, below_h) = frames_between(frames, k, h);
+            let moving: Vec<&Frame> = below_k
+                .into_iter()
+                .chain(below_h)
+                .map(|j| &frames[j])
+                .filter(|fr| {
+                    orientation_exprs(&fr.orientation)
+                        .iter()
+                        .flat_map(|e| crate::parser::symbols(e))
+                        .any(|s| s == self.time || coordinates.contains(&s))
+                })
+                .collect();
+            if let Some(fr) = moving.first() {
+                self.r.push(
+                    Problem::new(
+                        &field_path(&index_path("bodies", i), "inertia_frame"),
+                        format!(
+                            "frame `{}` is not a constant rotation away from the body's frame `{}`: frame `{}` between them turns with a coordinate or time",
+                            frames[h].name, frames[k].name, fr.name
+                        ),
+                    )
+                    .hint("give the inertia in a frame fixed to the body (its `frame` followed or preceded by constant rotations only)"),
+                );
+            }
+        }
     }
 
     pub(super) fn reference_point(&mut self, j: &Json, path: &str) -> Option<ReferencePoint> {
@@ -196,5 +247,12 @@ impl Builder {
             }
         }
         out
+    }
+}
+
+fn orientation_exprs(o: &Orientation) -> Vec<&Expr> {
+    match o {
+        Orientation::Rotations { steps, .. } => steps.iter().map(|(_, e)| e).collect(),
+        Orientation::Matrix(rows) => rows.iter().flatten().collect(),
     }
 }

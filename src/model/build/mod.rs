@@ -76,6 +76,7 @@ impl Builder {
         let (mut bodies, raw_bodies) = self.bodies(&f, &frame_names);
         let point_names: Vec<String> = raw_points.iter().map(|(n, _)| n.clone()).collect();
         let (points, placement_order) = self.resolve_positions(raw_points, &mut bodies, raw_bodies);
+        self.check_inertia_frames(&frames, &bodies, &coordinates);
         let body_names: Vec<String> = bodies.iter().map(|b| b.name.clone()).collect();
         let lookup = Lookup { points: &point_names, bodies: &body_names };
         let gravity = f.get("gravity").and_then(|g| self.vec3(g, "gravity", Scope::Constant));
