@@ -963,6 +963,11 @@ fn linear_outputs(d: &Derivation) -> Vec<Atom> {
 /// singular A_d lose digits in both); and so do the
 /// linear models.
 fn both_routes_agree(m: &Model, q0: &[f64], what: &str) {
+    both_routes_agree_to(m, q0, what, 1e-8);
+}
+
+/// [`both_routes_agree`] to `tol`.
+fn both_routes_agree_to(m: &Model, q0: &[f64], what: &str, tol: f64) {
     use eomgen::evaluator::Evaluator;
     let expanded = eomgen::derive(m.clone(), &eomgen::Options { form: eomgen::Form::Expanded, ..Default::default() })
         .unwrap_or_else(|e| panic!("{what}: {e}"));
@@ -987,7 +992,7 @@ fn both_routes_agree(m: &Model, q0: &[f64], what: &str) {
         slots[layout.t()] = rng.uniform(0.0, 1.0);
         let (a, b) = (ee.values(&slots), et.values(&slots));
         for (i, (x, y)) in a.iter().zip(&b).enumerate() {
-            assert!(close(*x, *y, 1e-8), "{what}: reduction output {i}: expanded {x}, intermediates {y}");
+            assert!(close(*x, *y, tol), "{what}: reduction output {i}: expanded {x}, intermediates {y}");
         }
     }
     let (le, lt) = (linear_outputs(&expanded), linear_outputs(&tape));
@@ -997,7 +1002,7 @@ fn both_routes_agree(m: &Model, q0: &[f64], what: &str) {
         let a = Evaluator::new(&expanded, &le).unwrap().values(&slots);
         let b = Evaluator::new(&tape, &lt).unwrap().values(&slots);
         for (i, (x, y)) in a.iter().zip(&b).enumerate() {
-            assert!(close(*x, *y, 1e-9), "{what}: linear model entry {i}: expanded {x}, intermediates {y}");
+            assert!(close(*x, *y, tol.min(1e-9)), "{what}: linear model entry {i}: expanded {x}, intermediates {y}");
         }
     }
 }
@@ -1011,7 +1016,7 @@ fn every_constrained_example_on_intermediates_equals_its_closed_forms() {
             .as_ref()
             .map(|l| l.point.iter().map(|e| common::value(e, &Env::defaults(&m))).collect())
             .unwrap_or_default();
-        both_routes_agree(&m, &q0, name);
+        both_routes_agree_to(&m, &q0, name, 1e-12);
     }
 }
 
