@@ -61,6 +61,27 @@ pub fn evaluate_on(env: &Env, intermediates: &[(String, Expr)], m: &Matrix) -> D
     }
 }
 
+/// Every matrix of `all` by one compiled program; `None` where a symbol has no value
+/// (then [`evaluate_on`] takes each matrix, entry by entry where needed).
+fn evaluate_all(env: &Env, intermediates: &[(String, Expr)], all: &[&Matrix]) -> Option<Vec<DMatrix<f64>>> {
+    let symbols: HashMap<String, Source> = env.0.iter().map(|(k, v)| (k.clone(), Source::Const(*v))).collect();
+    let exprs: Vec<Expr> = all.iter().flat_map(|m| m.iter().flatten().map(cas::to_expr)).collect();
+    let p = Program::compile_on(intermediates, &exprs, &symbols).ok()?;
+    let mut out = vec![0.0; exprs.len()];
+    p.eval(&[], &mut out);
+    let mut at = 0;
+    Some(
+        all.iter()
+            .map(|m| {
+                let (rows, cols) = (m.len(), m.first().map_or(0, Vec::len));
+                let d = DMatrix::from_row_slice(rows, cols, &out[at..at + rows * cols]);
+                at += rows * cols;
+                d
+            })
+            .collect(),
+    )
+}
+
 /// The numeric section for a linearization; `dt` adds the discrete-time matrices.
 pub fn derive(model: &Model, l: &Linearized, dt: Option<f64>) -> Numeric {
     derive_on(model, &[], l, dt)
@@ -75,13 +96,23 @@ pub fn derive_on(
 ) -> Numeric {
     let env = Env::defaults(model);
     let named: Vec<(String, Expr)> = intermediates.iter().map(|(n, a)| (n.clone(), cas::to_expr(a))).collect();
-    let get = |m: &Matrix| evaluate_on(&env, &named, m);
-    let (m, c, g, k, n, f) = (get(&l.m), get(&l.c), get(&l.g), get(&l.k), get(&l.n), get(&l.f));
+    let mut all: Vec<&Matrix> = vec![&l.m, &l.c, &l.g, &l.k, &l.n, &l.f];
+    if let Some(cl) = &l.constrained {
+        all.extend([&cl.position_rates, &cl.velocity_map]);
+    }
+    // Written in entries: one program for every matrix (the entries' closure compiled
+    // once, not once per matrix).
+    let mut values = if named.is_empty() { None } else { evaluate_all(&env, &named, &all) }
+        .unwrap_or_else(|| all.iter().map(|m| evaluate_on(&env, &named, m)).collect())
+        .into_iter();
+    let mut next = || values.next().expect("one value per matrix");
+    let (m, c, g, k, n, f) = (next(), next(), next(), next(), next(), next());
     let mut warnings = Vec::new();
     let solved = match &l.constrained {
         None => numeric::state_space(&m, &c, &g, &k, &n, &f),
-        Some(cl) => {
-            numeric::constrained_state_space(&m, &c, &g, &k, &n, &f, &get(&cl.position_rates), &get(&cl.velocity_map))
+        Some(_) => {
+            let (e, ts) = (next(), next());
+            numeric::constrained_state_space(&m, &c, &g, &k, &n, &f, &e, &ts)
         }
     };
     let state_space = match solved {
