@@ -1224,3 +1224,223 @@ fn equilibrium_of_a_loop_on_intermediates_equals_the_closed_forms() {
         assert!(close(x.re, y.re, 1e-7) && close(x.im, y.im, 1e-7), "poles {:?} vs {:?}", e.poles, i.poles);
     }
 }
+
+// ---- `"dependent": "auto"` and redundant rows (issue 24, items 2 and 3) ----
+
+/// The example `name` as JSON, edited by `edit`.
+fn edited(name: &str, edit: &dyn Fn(&mut serde_json::Value)) -> String {
+    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(format!("examples/constrained/{name}.json"));
+    let mut j: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(p).unwrap()).unwrap();
+    edit(&mut j);
+    j.to_string()
+}
+
+fn with_dependent(name: &str, dependent: serde_json::Value) -> Model {
+    model::from_str(&edited(name, &|j| j["constraints"]["dependent"] = dependent.clone())).unwrap()
+}
+
+/// Every acceleration q̈ = T q̈_i + (Ṫ q̇_i + τ̇), q̈_i from the reduced equations.
+fn full_accelerations(env: &Env, r: &Reduced) -> DVector<f64> {
+    num_m(env, &r.t) * reduced_accelerations(env, r) + num_v(env, &r.bias)
+}
+
+/// |det A_d| relative to the size of A's entries at `env`.
+fn relative_det(env: &Env, r: &Reduced) -> f64 {
+    let a = num_m(env, &r.jacobian);
+    let a_d = DMatrix::from_fn(a.nrows(), r.dependent_index.len(), |i, j| a[(i, r.dependent_index[j])]);
+    let scale = a.iter().fold(1e-300_f64, |s, x| s.max(x.abs()));
+    a_d.determinant().abs() / scale.powi(a.nrows() as i32)
+}
+
+/// `"dependent": "auto"` picks names that make A_d regular and give every coordinate
+/// the accelerations of the hand-named models (the example's names and, for the loops,
+/// another regular choice), at random states on the constraints.
+#[test]
+fn auto_dependents_reproduce_the_named_reductions() {
+    let cases: [(&str, &[&str], &[&str], &[f64]); 4] = [
+        ("four_bar", &["theta3", "theta4"], &["theta2", "theta4"], &[1.0, 0.4, 1.5]),
+        ("slider_crank", &["psi", "s"], &["phi", "psi"], &[1.0, 0.3, 0.35]),
+        ("rolling_disc", &["x_dot", "y_dot"], &["x_dot", "q3_dot"], &[0.1, -0.2, 0.3, 0.2, 0.5]),
+        ("rolling_wheel", &["x_dot", "y_dot"], &["x_dot", "y_dot"], &[0.1, -0.2, 0.3, 0.4]),
+    ];
+    let mut rng = Rng::new(24);
+    for (name, chosen, other, q0) in cases {
+        let auto = derive(with_dependent(name, serde_json::json!("auto")));
+        let ra = reduced(&auto);
+        assert_eq!(ra.dependent, chosen, "{name}");
+        assert!(ra.choice.is_some(), "{name}");
+        let named = derive(constrained(name));
+        let mut other_model = with_dependent(name, serde_json::json!(other));
+        other_model.linearize = None;
+        let other = derive(other_model);
+        let mut checked = 0;
+        for _ in 0..20 {
+            let Some(mut env) = random_consistent(&named.model, reduced(&named), q0, 0.3, &mut rng) else { continue };
+            for u in &named.model.inputs {
+                env.set(u, rng.uniform(-1.0, 1.0));
+            }
+            assert!(relative_det(&env, ra) > 1e-3, "{name}: A_d of the chosen names is singular");
+            let expected = full_accelerations(&env, reduced(&named));
+            for (what, r) in [("auto", ra), ("other names", reduced(&other))] {
+                let got = full_accelerations(&env, r);
+                for (x, y) in got.iter().zip(expected.iter()) {
+                    assert!(close(*x, *y, 1e-9), "{name} ({what}): q̈ {got} vs {expected}");
+                }
+            }
+            checked += 1;
+            if checked == 3 {
+                break;
+            }
+        }
+        assert_eq!(checked, 3, "{name}: consistent states");
+    }
+}
+
+/// Both routes choose the same names and reduce alike (the four-bar, chosen at a sample
+/// state: A vanishes in one row at q = 0; the slider-crank at its reference).
+#[test]
+fn auto_dependents_on_intermediates_equal_the_closed_forms() {
+    for (name, q0) in [("four_bar", vec![]), ("slider_crank", vec![1.047, 0.3, 0.35])] {
+        let m = with_dependent(name, serde_json::json!("auto"));
+        let tape =
+            eomgen::derive(m.clone(), &eomgen::Options { form: eomgen::Form::Intermediates, ..Default::default() })
+                .unwrap_or_else(|e| panic!("{e}"));
+        let expanded = derive(m.clone());
+        assert_eq!(reduced(&tape).dependent, reduced(&expanded).dependent, "{name}");
+        assert_eq!(reduced(&tape).choice, reduced(&expanded).choice, "{name}");
+        both_routes_agree(&m, &q0, name);
+    }
+    let m = with_dependent("slider_crank", serde_json::json!("auto"));
+    assert_eq!(reduced(&derive(m)).choice.as_deref(), Some("the linearization reference"));
+}
+
+/// Composition: the four-bar with `"auto"` simulates along the hand-named model's
+/// trajectory and `--equilibrium` finds its point.
+#[test]
+fn auto_dependents_through_simulate_and_equilibrium() {
+    use eomgen::simulate;
+    let auto = with_dependent("four_bar", serde_json::json!("auto"));
+    let run = |m: Model| {
+        let d = derive(m);
+        let text = r#"{"theta2": 1.0, "theta3": 0.5, "theta4": 1.5, "theta2_dot": 3.0}"#;
+        let (z, given) = simulate::parse_initial_given(&d.model, Some(text)).unwrap();
+        let (z0, _) = simulate::consistent_initial(&d, &z, &given).unwrap();
+        let o = simulate::Options { t_end: 0.2, dt_out: 0.1, rtol: 1e-11, atol: 1e-12, initial: z0, inputs: vec![] };
+        simulate::run(&d, &o, &mut |_| {}).unwrap().states
+    };
+    let (a, b) = (run(auto.clone()), run(constrained("four_bar")));
+    assert_eq!(a.len(), b.len());
+    for (x, y) in a.iter().flatten().zip(b.iter().flatten()) {
+        assert!(close(*x, *y, 1e-8), "simulate: {a:?} vs {b:?}");
+    }
+    let found = |m: Model| {
+        let options = eomgen::Options { equilibrium: Some(vec![1.2, 0.5, 1.7]), ..Default::default() };
+        eomgen::derive(m, &options).unwrap_or_else(|e| panic!("{e}")).equilibrium.expect("an equilibrium")
+    };
+    let (e, n) = (found(auto), found(constrained("four_bar")));
+    assert!(e.residual < 1e-9);
+    for (x, y) in e.point.iter().zip(&n.point) {
+        assert!(close(*x, *y, 1e-9), "equilibrium {:?} vs {:?}", e.point, n.point);
+    }
+}
+
+/// The error of a model on both routes (the same text).
+fn error_on_both_routes(m: &Model) -> String {
+    let on = |form| match eomgen::derive(m.clone(), &eomgen::Options { form, ..Default::default() }) {
+        Ok(_) => panic!("the model was accepted ({form:?})"),
+        Err(e) => e.to_string(),
+    };
+    let e = on(eomgen::Form::Expanded);
+    assert_eq!(e, on(eomgen::Form::Intermediates));
+    e
+}
+
+/// Rows that are combinations of others on Φ = 0 are named, with the rows they combine:
+/// a duplicated loop row, a coincidence restated in a rotated frame (a combination on
+/// Φ = 0 only), a no-slip row restated as a string, and (names given) a holonomic row
+/// that a nonholonomic one repeats.
+#[test]
+fn redundant_rows_are_named_with_their_combination() {
+    let duplicated = model::from_str(&edited("four_bar", &|j| {
+        let row = j["constraints"]["holonomic"][0].clone();
+        j["constraints"]["holonomic"].as_array_mut().unwrap().push(row);
+        j["constraints"]["dependent"] = serde_json::json!("auto");
+    }))
+    .unwrap();
+    assert_eq!(
+        error_on_both_routes(&duplicated),
+        "model `four_bar` is inconsistent:\n- `constraints`: the row `constraints.holonomic[2]` is a combination of \
+         `constraints.holonomic[0]` at every sample state on Φ = 0 (the constraint Jacobian has rank 2 for 3 rows): \
+         the rows are redundant\n   hint: remove one of them: a redundant row constrains nothing more (name one \
+         dependent fewer)"
+    );
+    let rotated = restated(
+        "four_bar",
+        serde_json::json!({
+            "coupler_end": {"from": "coupler", "in": "coupler", "offset": ["l3/2", "0", "0"]},
+            "rocker_end": {"from": "rocker", "in": "rocker", "offset": ["l4/2", "0", "0"]}
+        }),
+        serde_json::json!({"coincide": [
+            {"a": "coupler_end", "b": "rocker_end", "components": ["x", "y"]},
+            {"a": "coupler_end", "b": "rocker_end", "in": "crank", "components": ["y"]}
+        ], "dependent": "auto"}),
+    );
+    let e = error_on_both_routes(&rotated);
+    assert!(
+        e.contains(
+            "- `constraints`: the row `constraints.coincide[1]` component `y` is a combination of \
+             `constraints.coincide[0]` component `x`, `constraints.coincide[0]` component `y` at every sample state"
+        ),
+        "{e}"
+    );
+    let wheel = restated(
+        "rolling_wheel",
+        serde_json::json!({}),
+        serde_json::json!({"nonholonomic": ["x_dot + R*beta_dot*cos(gamma)"],
+                           "rolling": [{"body": "wheel", "axis": "y", "radius": "R"}], "dependent": "auto"}),
+    );
+    let e = error_on_both_routes(&wheel);
+    assert!(
+        e.contains(
+            "the row `constraints.rolling[0]` (no slip along t2) is a combination of `constraints.nonholonomic[0]`, \
+             `constraints.rolling[0]` (no slip along t1) at every sample state on Φ = 0 (the constraint Jacobian has \
+             rank 2 for 3 rows)"
+        ),
+        "{e}"
+    );
+    let space = |constraints: &str| {
+        common::model(&format!(
+            r#"{{"name": "p", "coordinates": ["x", "y", "z"], "parameters": {{"m": 1, "l": 1}},
+                "bodies": [{{"name": "b", "mass": "m", "position": ["x", "y", "z"]}}], "constraints": {constraints}}}"#
+        ))
+    };
+    let e = error_on_both_routes(&space(
+        r#"{"holonomic": ["x - y"], "nonholonomic": ["l*x_dot - l*y_dot"], "dependent": ["x", "z_dot"]}"#,
+    ));
+    assert!(e.contains("the row `constraints.nonholonomic[0]` is a combination of `constraints.holonomic[0]`"), "{e}");
+    // A regular A whose chosen A_d is singular keeps its own error.
+    let e = error_on_both_routes(&space(r#"{"holonomic": ["x - y"], "dependent": ["z"]}"#));
+    assert!(e.contains("the constraint Jacobian with respect to `z` is singular for every state"), "{e}");
+}
+
+#[test]
+fn dependent_must_be_auto_or_a_list() {
+    let hint = "   hint: write \"auto\" (eomgen picks the dependent names) or a list such as [\"q3\", \"x_dot\"]";
+    assert_eq!(
+        error(&plane(r#"{"holonomic": ["x^2 + y^2 - l^2"], "dependent": "automatic"}"#, "")),
+        format!(
+            "`<input>` is not a valid eomgen/1 model (1 problem):\n- `constraints.dependent`: `automatic` is neither \
+             \"auto\" nor a list of names\n{hint}"
+        )
+    );
+    assert_eq!(
+        error(&plane(r#"{"holonomic": ["x^2 + y^2 - l^2"], "dependent": 2}"#, "")),
+        format!(
+            "`<input>` is not a valid eomgen/1 model (1 problem):\n- `constraints.dependent`: expected a list of names \
+             or \"auto\", found a number\n{hint}"
+        )
+    );
+    // As many independent rows as coordinates leave nothing to move.
+    let e = error(&plane(r#"{"holonomic": ["x - l", "y"], "dependent": "auto"}"#, ""));
+    assert!(e.contains("`constraints.dependent`: the 2 constraint rows leave no independent velocity"), "{e}");
+}

@@ -147,6 +147,7 @@ pub fn run(args: &Args) -> ExitCode {
         Err(eomgen::DeriveError::Equilibrium(e)) => return super::fail(&format!("--equilibrium: {e}")),
         Err(e) => return super::fail(&e),
     };
+    super::notes(&d);
     for w in d
         .warnings
         .iter()

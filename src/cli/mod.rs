@@ -67,6 +67,18 @@ pub fn fail(message: &dyn std::fmt::Display) -> ExitCode {
     ExitCode::from(1)
 }
 
+/// Notes of a derivation for stderr: the dependent names that `"dependent": "auto"` chose.
+pub fn notes(d: &eomgen::Derivation) {
+    let Some(r) = &d.constraints else { return };
+    if let Some(at) = &r.choice {
+        let names: Vec<String> = r.dependent.iter().map(|n| format!("`{n}`")).collect();
+        eprintln!(
+            "note: `constraints.dependent` \"auto\" chose {} (a pivoted LU of the constraint Jacobian at {at})",
+            names.join(", ")
+        );
+    }
+}
+
 /// Registers a Symbolica license key from `SYMBOLICA_LICENSE`, if set, before any other
 /// Symbolica call (a licensed instance lifts the one-process-per-user limit).
 fn license() -> Result<(), eomgen::license::LicenseError> {

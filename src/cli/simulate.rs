@@ -78,6 +78,7 @@ pub fn run(args: &Args) -> ExitCode {
         Ok(d) => d,
         Err(e) => return super::fail(&e),
     };
+    super::notes(&d);
     // A constrained model starts on its constraints: dependent coordinates solved, the
     // dependent velocities from the independent ones.
     let initial = match simulate::consistent_initial(&d, &initial, &given) {

@@ -80,6 +80,7 @@ pub fn run(args: &Args) -> ExitCode {
         Ok(d) => d,
         Err(e) => return super::fail(&e),
     };
+    super::notes(&d);
     progress(&format!("sweep of `{}` over {} values", range.name, range.n));
     let clock = Instant::now();
     let s = match sweep::run(&d, &range, &overrides) {

@@ -14,6 +14,7 @@
 //! every dependent velocity replaced by T q̇_i + τ. The multipliers ν = (λ, μ) follow
 //! from the dependent rows, A_dᵀ ν = (M q̈ + h − Q)_d.
 
+pub(crate) mod rank;
 pub(crate) mod rows;
 
 use symbolica::atom::Atom;
@@ -32,8 +33,11 @@ pub struct Reduced {
     pub holonomic: Vec<Atom>,
     /// Ψ(q, q̇, t).
     pub nonholonomic: Vec<Atom>,
-    /// The dependent names, as in the model.
+    /// The dependent names, as in the model (or as `"dependent": "auto"` chose them:
+    /// coordinates, then velocities, each in coordinate order).
     pub dependent: Vec<String>,
+    /// Where `"auto"` chose the dependent names (`None` for names in the model).
+    pub choice: Option<String>,
     /// Indices (into the coordinates) of the dependent velocities.
     pub dependent_index: Vec<usize>,
     /// Indices of the dependent coordinates, the names of `dependent` that are
@@ -80,7 +84,6 @@ pub fn derive(m: &Model, k: &Kinematics, eom: &Eom) -> Result<Option<Reduced>, V
     if !problems.is_empty() {
         return Err(problems);
     }
-    let (dependent_index, independent_index, holonomic_dependent) = indices(s, &c.dependent);
     let generated = rows::rows(m, s, &mut Closed { m, k });
     let mut holonomic = holonomic;
     let mut nonholonomic = nonholonomic;
@@ -88,16 +91,23 @@ pub fn derive(m: &Model, k: &Kinematics, eom: &Eom) -> Result<Option<Reduced>, V
     let zero = vanishing_rows(m, s, &[], &phi);
     let vanishing: Vec<String> = zero.iter().map(|&i| generated.holonomic[i].1.clone()).collect();
     holonomic.extend(phi.iter().enumerate().filter(|(i, _)| !zero.contains(i)).map(|(_, x)| x.clone()));
-    let mut problems = check_counts(m, holonomic.len(), &holonomic_dependent, &vanishing);
     let paths: Vec<String> = generated.holonomic.iter().map(|(_, p)| p.clone()).collect();
     let at_reference: Vec<Atom> = generated.holonomic.iter().map(|(x, _)| x.clone()).collect();
     let velocity_rows: Vec<Atom> = generated.nonholonomic.iter().map(|(r, _)| rows::psi(s, r)).collect();
+    let mut problems = Vec::new();
+    if !c.auto {
+        let (_, _, holonomic_dependent) = indices(s, &c.dependent);
+        problems = check_counts(m, holonomic.len(), &holonomic_dependent, &vanishing);
+    }
     problems.extend(check_generated_reference(m, &[], &at_reference, &paths));
     let psi_paths: Vec<String> = generated.nonholonomic.iter().map(|(_, p)| p.clone()).collect();
     problems.extend(check_generated_reference(m, &[], &velocity_rows, &psi_paths));
     if !problems.is_empty() {
         return Err(problems);
     }
+    let psi: Vec<Atom> = nonholonomic.iter().chain(&velocity_rows).cloned().collect();
+    let (dependent, choice) = dependent_names(m, &[], &holonomic, &psi, &zero)?;
+    let (dependent_index, independent_index, holonomic_dependent) = indices(s, &dependent);
     let (mut jacobian, mut a) = velocity_form(s, &holonomic, &nonholonomic);
     for ((row, rest), _) in &generated.nonholonomic {
         jacobian.push(row.iter().map(simplify).collect());
@@ -105,8 +115,8 @@ pub fn derive(m: &Model, k: &Kinematics, eom: &Eom) -> Result<Option<Reduced>, V
     }
     nonholonomic.extend(velocity_rows.iter().map(simplify));
     let a_d: Matrix = jacobian.iter().map(|r| dependent_index.iter().map(|&j| r[j].clone()).collect()).collect();
-    check_regular(m, &a_d)?;
-    let inv = inverse(&a_d).ok_or_else(|| vec![singular_everywhere(m)])?;
+    check_regular(m, &dependent, &a_d)?;
+    let inv = inverse(&a_d).ok_or_else(|| vec![singular_everywhere(&dependent)])?;
     let (t, tau) = transform(&jacobian, &a, &inv, &dependent_index, &independent_index);
     let r = Reduction::new(s, &t, &tau, &dependent_index, &independent_index);
     let bias = r.bias(s);
@@ -116,7 +126,8 @@ pub fn derive(m: &Model, k: &Kinematics, eom: &Eom) -> Result<Option<Reduced>, V
         holonomic_jacobian: jacobian[..holonomic.len()].to_vec(),
         holonomic,
         nonholonomic,
-        dependent: c.dependent.clone(),
+        dependent,
+        choice,
         holonomic_dependent,
         independent_velocities: independent_index.iter().map(|&i| s.qd[i].clone()).collect(),
         dependent_index,
@@ -130,6 +141,30 @@ pub fn derive(m: &Model, k: &Kinematics, eom: &Eom) -> Result<Option<Reduced>, V
         q,
         forces,
     }))
+}
+
+/// The dependent names, from the model or chosen for `"dependent": "auto"` (with where
+/// they were chosen), after the check that no row of A = [Φ_q; Ψ_q̇] is redundant
+/// ([`rank`]); `phi` and `psi` are every row, written in `entries`, and `vanishing` the
+/// generated holonomic rows left out.
+pub(crate) fn dependent_names(
+    m: &Model,
+    entries: &[(String, Atom)],
+    phi: &[Atom],
+    psi: &[Atom],
+    vanishing: &[usize],
+) -> Result<(Vec<String>, Option<String>), Vec<Problem>> {
+    let c = m.constraints.as_ref().expect("a constrained model");
+    let numeric = rank::Numeric::new(m, entries, phi, psi).map_err(|p| vec![p])?;
+    let redundant = numeric.redundant(m, &rank::labels(m, vanishing));
+    if !redundant.is_empty() {
+        return Err(redundant);
+    }
+    if !c.auto {
+        return Ok((c.dependent.clone(), None));
+    }
+    let choice = numeric.choose(m)?;
+    Ok((choice.names, Some(choice.at)))
 }
 
 /// The closed-form kinematics of the expanded route, for [`rows::rows`].
@@ -327,39 +362,37 @@ pub(crate) fn sample_states(m: &Model) -> Vec<Env> {
         .collect()
 }
 
-pub(crate) fn singular_everywhere(m: &Model) -> Problem {
-    let c = m.constraints.as_ref().expect("a constrained model");
+pub(crate) fn singular_everywhere(dependent: &[String]) -> Problem {
     Problem::new(
         "constraints.dependent",
         format!(
             "the constraint Jacobian with respect to {} is singular for every state",
-            c.dependent.iter().map(|d| format!("`{d}`")).collect::<Vec<_>>().join(", ")
+            dependent.iter().map(|d| format!("`{d}`")).collect::<Vec<_>>().join(", ")
         ),
     )
     .hint("choose dependent names whose velocities the constraints determine")
 }
 
 /// The Jacobian in the dependent names is regular at sample states and at the reference.
-fn check_regular(m: &Model, a_d: &Matrix) -> Result<(), Vec<Problem>> {
+fn check_regular(m: &Model, dependent: &[String], a_d: &Matrix) -> Result<(), Vec<Problem>> {
     let det = determinant(a_d);
     let size = |env: &Env| env.num(&det).abs();
     if sample_states(m).iter().all(|env| size(env) < 1e-12) {
-        return Err(vec![singular_everywhere(m)]);
+        return Err(vec![singular_everywhere(dependent)]);
     }
     let Some(env) = reference_env(m) else { return Ok(()) };
     if size(&env) < 1e-12 || size(&env).is_nan() {
-        return Err(vec![singular_at_reference(m)]);
+        return Err(vec![singular_at_reference(dependent)]);
     }
     Ok(())
 }
 
-pub(crate) fn singular_at_reference(m: &Model) -> Problem {
-    let c = m.constraints.as_ref().expect("a constrained model");
+pub(crate) fn singular_at_reference(dependent: &[String]) -> Problem {
     Problem::new(
         "constraints.dependent",
         format!(
             "the constraint Jacobian with respect to {} is singular at the linearization reference `linearize.point` (t = 0)",
-            c.dependent.iter().map(|d| format!("`{d}`")).collect::<Vec<_>>().join(", ")
+            dependent.iter().map(|d| format!("`{d}`")).collect::<Vec<_>>().join(", ")
         ),
     )
     .hint("choose other dependent names, or a reference away from the singular position")

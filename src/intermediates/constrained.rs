@@ -41,7 +41,6 @@ pub fn derive(m: &Model, out: &mut Output) -> Result<Option<Reduced>, Vec<Proble
     if !problems.is_empty() {
         return Err(problems);
     }
-    let (dependent_index, independent_index, holonomic_dependent) = constraints::indices(s, &c.dependent);
     let generated =
         rows::rows(m, s, &mut OnTape { tape, sites: &out.sites, frames: &out.frames, points: m.points.len() });
     let entries: Vec<(String, Atom)> = tape.entries().map(|(n, d)| (n.to_string(), d.clone())).collect();
@@ -57,12 +56,18 @@ pub fn derive(m: &Model, out: &mut Output) -> Result<Option<Reduced>, Vec<Proble
         }
     }
     let vanishing_paths: Vec<String> = vanishing.iter().map(|&i| phi_paths[i].clone()).collect();
-    problems.extend(constraints::check_counts(m, holonomic.len(), &holonomic_dependent, &vanishing_paths));
+    if !c.auto {
+        let (_, _, holonomic_dependent) = constraints::indices(s, &c.dependent);
+        problems.extend(constraints::check_counts(m, holonomic.len(), &holonomic_dependent, &vanishing_paths));
+    }
     problems.extend(constraints::check_generated_reference(m, &entries, &phi, &phi_paths));
     problems.extend(constraints::check_generated_reference(m, &entries, &psi, &psi_paths));
     if !problems.is_empty() {
         return Err(problems);
     }
+    let all: Vec<Atom> = nonholonomic.iter().chain(&psi).cloned().collect();
+    let (dependent, choice) = constraints::dependent_names(m, &entries, &holonomic, &all, &vanishing)?;
+    let (dependent_index, independent_index, holonomic_dependent) = constraints::indices(s, &dependent);
     let (mut jacobian, mut a) = velocity_form(tape, s, &holonomic, &nonholonomic);
     let h = holonomic.len();
     for (i, ((row, rest), _)) in generated.nonholonomic.iter().enumerate() {
@@ -73,7 +78,7 @@ pub fn derive(m: &Model, out: &mut Output) -> Result<Option<Reduced>, Vec<Proble
     nonholonomic.extend(psi);
     let gamma = acceleration_bias(tape, s, &jacobian, &a);
     let a_d: Matrix = jacobian.iter().map(|r| dependent_index.iter().map(|&j| r[j].clone()).collect()).collect();
-    let pivots = numeric_pivots(m, tape, s, &a_d)?;
+    let pivots = numeric_pivots(m, tape, &dependent, &a_d)?;
     let inv = invert(tape, &a_d, &pivots);
 
     // T, τ and the dependent velocities as entries.
@@ -162,7 +167,8 @@ pub fn derive(m: &Model, out: &mut Output) -> Result<Option<Reduced>, Vec<Proble
         holonomic_jacobian: jacobian[..holonomic.len()].to_vec(),
         holonomic,
         nonholonomic,
-        dependent: c.dependent.clone(),
+        dependent,
+        choice,
         holonomic_dependent,
         independent_velocities: independent_index.iter().map(|&i| s.qd[i].clone()).collect(),
         dependent_index,
@@ -256,9 +262,8 @@ fn acceleration_bias(tape: &mut Tape, s: &Symbols, jac: &Matrix, a: &[Atom]) -> 
 /// The row order of a partially pivoted elimination of A_d at the reference (else at
 /// the first sample state); errors where A_d is singular at every sample state or at
 /// the reference.
-fn numeric_pivots(m: &Model, tape: &Tape, s: &Symbols, a_d: &Matrix) -> Result<Vec<usize>, Vec<Problem>> {
+fn numeric_pivots(m: &Model, tape: &Tape, dependent: &[String], a_d: &Matrix) -> Result<Vec<usize>, Vec<Problem>> {
     let k = a_d.len();
-    let _ = s;
     let entries: Vec<(String, Atom)> = tape.entries().map(|(n, d)| (n.to_string(), d.clone())).collect();
     let flat: Vec<Atom> = a_d.iter().flatten().cloned().collect();
     let ev = Evaluator::for_model(m, &entries, &flat)
@@ -274,13 +279,13 @@ fn numeric_pivots(m: &Model, tape: &Tape, s: &Symbols, a_d: &Matrix) -> Result<V
     };
     let samples: Vec<nalgebra::DMatrix<f64>> = constraints::sample_states(m).iter().map(values).collect();
     if !samples.iter().any(regular) {
-        return Err(vec![constraints::singular_everywhere(m)]);
+        return Err(vec![constraints::singular_everywhere(dependent)]);
     }
     let at = match constraints::reference_env(m) {
         Some(env) => {
             let x = values(&env);
             if !regular(&x) {
-                return Err(vec![constraints::singular_at_reference(m)]);
+                return Err(vec![constraints::singular_at_reference(dependent)]);
             }
             x
         }

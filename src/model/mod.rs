@@ -120,6 +120,10 @@ pub struct Constraints {
     /// The dependent names: coordinates (one per holonomic constraint) and velocities
     /// (one per nonholonomic constraint), in file order.
     pub dependent: Vec<String>,
+    /// `"dependent": "auto"`: `dependent` is empty and the derivation picks the names
+    /// ([`crate::constraints::Reduced::dependent`]) by a pivoted LU of the constraint
+    /// Jacobian.
+    pub auto: bool,
     /// Points that coincide (Addition round 3), each some holonomic rows.
     pub coincide: Vec<Coincide>,
     /// Wheels rolling on planes: one holonomic and two nonholonomic rows each.

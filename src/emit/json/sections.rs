@@ -145,7 +145,7 @@ pub fn frequency_response(r: &Frf) -> Value {
 pub fn constraints(c: &ConstraintsDoc, r: &Reduced, doc: &Doc) -> Value {
     let accelerations: Vec<String> = c.independent.iter().map(|&i| doc.accelerations[i].clone()).collect();
     let nh = c.holonomic.len();
-    json!({
+    let mut out = json!({
         "holonomic": vector(&c.holonomic),
         "nonholonomic": vector(&c.nonholonomic),
         "dependent": r.dependent,
@@ -164,7 +164,20 @@ pub fn constraints(c: &ConstraintsDoc, r: &Reduced, doc: &Doc) -> Value {
             "lambda": vector(&c.forces[..nh]),
             "mu": vector(&c.forces[nh..]),
         },
-    })
+    });
+    if let Some(at) = &r.choice {
+        // `"dependent": "auto"`: where the pivoted LU chose the names (after them).
+        let mut map = serde_json::Map::new();
+        for (k, v) in std::mem::take(out.as_object_mut().expect("an object")) {
+            let after = k == "dependent";
+            map.insert(k, v);
+            if after {
+                map.insert("dependent_chosen_at".into(), json!(at));
+            }
+        }
+        out = Value::Object(map);
+    }
+    out
 }
 
 /// The document of `eomgen sweep` (MODEL_FORMAT "Sweep output").

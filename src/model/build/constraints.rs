@@ -22,23 +22,43 @@ impl Builder {
         let coincide = self.each(&cf, "coincide", |b, j, path| b.coincide(j, path, lookup, frames));
         let rolling = self.each(&cf, "rolling", |b, j, path| b.rolling(j, path, bodies));
         let velocity = self.each(&cf, "velocity", |b, j, path| b.velocity_row(j, path, lookup, frames));
-        let dependent = self.dependent(&cf, coordinates)?;
+        let auto = matches!(cf.get("dependent"), Some(Json::String(_)));
+        let dependent = if auto { self.auto(&cf) } else { self.dependent(&cf, coordinates) };
+        let dependent = dependent?;
         let (coincide, rolling, velocity) = (coincide?, rolling?, velocity?);
         let nh = holonomic.as_ref()?.len() + coincide.iter().map(|c| c.components.len()).sum::<usize>() + rolling.len();
         let nn = nonholonomic.as_ref()?.len() + 2 * rolling.len() + velocity.len();
-        self.dependent_counts(&dependent, coordinates, nh, nn, rolling.len())?;
+        if !auto {
+            self.dependent_counts(&dependent, coordinates, nh, nn, rolling.len())?;
+        }
         if nh + nn == 0 {
             self.r.push(Problem::new("constraints", "no constraint given").hint("remove `constraints` or add one"));
             return None;
         }
-        if dependent.len() >= coordinates.len() {
+        // With `"auto"` the derivation finds the rank (redundant rows are reported there).
+        if !auto && dependent.len() >= coordinates.len() {
             self.r.push(
                 Problem::new("constraints.dependent", "every velocity is dependent: no independent one is left")
                     .hint("a constrained model needs more coordinates than constraints"),
             );
             return None;
         }
-        Some(Constraints { holonomic: holonomic?, nonholonomic: nonholonomic?, dependent, coincide, rolling, velocity })
+        let (holonomic, nonholonomic) = (holonomic?, nonholonomic?);
+        Some(Constraints { holonomic, nonholonomic, dependent, auto, coincide, rolling, velocity })
+    }
+
+    /// `"dependent": "auto"`: no names, the derivation picks them.
+    fn auto(&mut self, cf: &Fields) -> Option<Vec<String>> {
+        let path = cf.path("dependent");
+        let name = self.r.string(cf.get("dependent")?, &path)?;
+        if name == "auto" {
+            return Some(Vec::new());
+        }
+        self.r.push(
+            Problem::new(&path, format!("`{name}` is neither \"auto\" nor a list of names"))
+                .hint("write \"auto\" (eomgen picks the dependent names) or a list such as [\"q3\", \"x_dot\"]"),
+        );
+        None
     }
 
     /// Each object of the list `constraints.<field>` read by `one`; `None` if one of
@@ -230,7 +250,15 @@ impl Builder {
     /// `constraints.dependent`: each a coordinate or the velocity of one, no repeats.
     fn dependent(&mut self, cf: &Fields, coordinates: &[String]) -> Option<Vec<String>> {
         let path = cf.path("dependent");
-        let items = self.r.array(cf.get("dependent")?, &path, None)?;
+        let j = cf.get("dependent")?;
+        if !matches!(j, Json::Array(_)) {
+            self.r.push(
+                Problem::new(&path, format!("expected a list of names or \"auto\", found {}", j.type_name()))
+                    .hint("write \"auto\" (eomgen picks the dependent names) or a list such as [\"q3\", \"x_dot\"]"),
+            );
+            return None;
+        }
+        let items = self.r.array(j, &path, None)?;
         let mut out = Vec::new();
         let mut ok = true;
         for (i, item) in items.iter().enumerate() {
