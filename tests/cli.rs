@@ -536,3 +536,25 @@ fn sweep_writes_json_and_csv_and_rejects_bad_ranges() {
     assert_eq!(o.status.code(), Some(1));
     assert!(stderr(&o).starts_with("error: a sweep needs a linear model"), "{}", stderr(&o));
 }
+
+/// `"dependent": "auto"`: the choice as a note on stderr (derive and simulate) and in
+/// the JSON `constraints` section.
+#[test]
+fn auto_dependents_are_reported() {
+    let dir = temp_dir("auto");
+    let source = format!("{}/examples/constrained/slider_crank.json", env!("CARGO_MANIFEST_DIR"));
+    let mut j: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(source).unwrap()).unwrap();
+    j["constraints"]["dependent"] = serde_json::json!("auto");
+    let model = dir.join("auto.json");
+    std::fs::write(&model, j.to_string()).unwrap();
+    let note = "note: `constraints.dependent` \"auto\" chose `psi`, `s` (a pivoted LU of the constraint Jacobian at the linearization reference)";
+    let out = dir.join("out.json");
+    let o = eomgen(&["derive", model.to_str().unwrap(), "-o", out.to_str().unwrap()]);
+    assert!(o.status.success() && stderr(&o).contains(note), "{}", stderr(&o));
+    let doc: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    assert_eq!(doc["constraints"]["dependent"], serde_json::json!(["psi", "s"]));
+    assert_eq!(doc["constraints"]["dependent_chosen_at"], "the linearization reference");
+    let csv = dir.join("run.csv");
+    let o = eomgen(&["simulate", model.to_str().unwrap(), "--t-end", "0.05", "-o", csv.to_str().unwrap()]);
+    assert!(o.status.success() && stderr(&o).contains(note), "{}", stderr(&o));
+}

@@ -1257,7 +1257,9 @@ fn relative_det(env: &Env, r: &Reduced) -> f64 {
 /// another regular choice), at random states on the constraints.
 #[test]
 fn auto_dependents_reproduce_the_named_reductions() {
-    let cases: [(&str, &[&str], &[&str], &[f64]); 4] = [
+    /// The example, the names `"auto"` picks, another regular choice, a point on Φ = 0.
+    type Case<'a> = (&'a str, &'a [&'a str], &'a [&'a str], &'a [f64]);
+    let cases: [Case; 4] = [
         ("four_bar", &["theta3", "theta4"], &["theta2", "theta4"], &[1.0, 0.4, 1.5]),
         ("slider_crank", &["psi", "s"], &["phi", "psi"], &[1.0, 0.3, 0.35]),
         ("rolling_disc", &["x_dot", "y_dot"], &["x_dot", "q3_dot"], &[0.1, -0.2, 0.3, 0.2, 0.5]),
