@@ -14,9 +14,9 @@
 //! every dependent velocity replaced by T q̇_i + τ. The multipliers ν = (λ, μ) follow
 //! from the dependent rows, A_dᵀ ν = (M q̈ + h − Q)_d.
 //!
-//! Before the reduction, [`rank`] checks A for rows that are combinations of others on
+//! Before the reduction, `rank` checks A for rows that are combinations of others on
 //! Φ = 0 (an error naming them) and picks the dependent names of `"dependent": "auto"`
-//! by a column-pivoted elimination of A; both routes share it ([`dependent_names`]).
+//! by a column-pivoted elimination of A; both routes share it (`dependent_names`).
 
 pub(crate) mod rank;
 pub(crate) mod rows;

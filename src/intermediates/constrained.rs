@@ -15,7 +15,7 @@
 //! - Every entry that depends on a dependent velocity is copied once with q̇_d replaced
 //!   by its entry T_d q̇_i + τ_d (suffix `_c`), so h_r stays on the list.
 //! - Redundant rows and the names of `"dependent": "auto"` as on the expanded route
-//!   ([`constraints::dependent_names`], the rows evaluated through the list).
+//!   (`constraints::dependent_names`, the rows evaluated through the list).
 
 use std::collections::HashMap;
 
