@@ -1314,6 +1314,14 @@ fn auto_dependents_on_intermediates_equal_the_closed_forms() {
     }
     let m = with_dependent("slider_crank", serde_json::json!("auto"));
     assert_eq!(reduced(&derive(m)).choice.as_deref(), Some("the linearization reference"));
+    // A `rolling` wheel whose contact row holds identically: one dependent fewer, and
+    // the motion of the string form (T compared: the same names) on both routes.
+    let wheel = restated(
+        "rolling_wheel",
+        serde_json::json!({}),
+        serde_json::json!({"rolling": [{"body": "wheel", "axis": "y", "radius": "R"}], "dependent": "auto"}),
+    );
+    same_constrained_motion(&constrained("rolling_wheel"), &wheel, &[0.1, -0.2, 0.3, 0.4]);
 }
 
 /// Composition: the four-bar with `"auto"` simulates along the hand-named model's
