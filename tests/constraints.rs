@@ -1384,6 +1384,14 @@ fn redundant_rows_are_named_with_their_combination() {
          the rows are redundant\n   hint: remove one of them: a redundant row constrains nothing more (name one \
          dependent fewer)"
     );
+    // Named by hand (every coordinate, as the count asks): the same error, not "every
+    // velocity is dependent".
+    let mut named = duplicated.clone();
+    named.constraints.as_mut().unwrap().auto = false;
+    named.constraints.as_mut().unwrap().dependent = vec!["theta2".into(), "theta3".into(), "theta4".into()];
+    assert_eq!(error_on_both_routes(&named), error_on_both_routes(&duplicated));
+    let e = error(&plane(r#"{"holonomic": ["x - l", "y"], "dependent": ["x", "y"]}"#, ""));
+    assert!(e.contains("`constraints.dependent`: every velocity is dependent: no independent one is left"), "{e}");
     let rotated = restated(
         "four_bar",
         serde_json::json!({

@@ -164,6 +164,11 @@ pub(crate) fn dependent_names(
     if !redundant.is_empty() {
         return Err(redundant);
     }
+    if !c.auto && c.dependent.len() >= m.dof() {
+        let p = Problem::new("constraints.dependent", "every velocity is dependent: no independent one is left")
+            .hint("a constrained model needs more coordinates than constraints");
+        return Err(vec![p]);
+    }
     if !c.auto {
         return Ok((c.dependent.clone(), None));
     }

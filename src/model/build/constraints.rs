@@ -35,14 +35,8 @@ impl Builder {
             self.r.push(Problem::new("constraints", "no constraint given").hint("remove `constraints` or add one"));
             return None;
         }
-        // With `"auto"` the derivation finds the rank (redundant rows are reported there).
-        if !auto && dependent.len() >= coordinates.len() {
-            self.r.push(
-                Problem::new("constraints.dependent", "every velocity is dependent: no independent one is left")
-                    .hint("a constrained model needs more coordinates than constraints"),
-            );
-            return None;
-        }
+        // As many dependent names as coordinates: the derivation says whether rows are
+        // redundant (found by rank) before it reports that no velocity is left.
         let (holonomic, nonholonomic) = (holonomic?, nonholonomic?);
         Some(Constraints { holonomic, nonholonomic, dependent, auto, coincide, rolling, velocity })
     }
