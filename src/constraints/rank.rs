@@ -88,10 +88,12 @@ impl Numeric {
     }
 
     /// The slots of the fixed sample states, moved onto Φ = 0 (those where Newton
-    /// converges).
+    /// converges and A is finite).
     fn sample_slots(&self, m: &Model) -> Vec<(usize, Vec<f64>)> {
         let states = super::sample_states(m).into_iter().enumerate();
-        states.filter_map(|(k, env)| Some((k, self.onto_manifold(super::slots(&self.ev.layout, m, &env))?))).collect()
+        let moved =
+            states.filter_map(|(k, env)| Some((k, self.onto_manifold(super::slots(&self.ev.layout, m, &env))?)));
+        moved.filter(|(_, s)| self.at(s).1.iter().all(|x| x.is_finite())).collect()
     }
 
     /// Problems at `constraints` for every row that is a combination of earlier rows at
@@ -144,7 +146,8 @@ impl Numeric {
         let samples = self.sample_slots(m).into_iter();
         states.extend(samples.map(|(k, s)| (format!("the sample state {} (moved onto Φ = 0)", k + 1), s)));
         for (at, slots) in &states {
-            let Some(columns) = pivot_columns(&self.at(slots).1) else { continue };
+            let a = self.at(slots).1;
+            let Some(columns) = a.iter().all(|x| x.is_finite()).then(|| pivot_columns(&a)).flatten() else { continue };
             if columns.len() >= self.f {
                 let p = Problem::new(
                     "constraints.dependent",
