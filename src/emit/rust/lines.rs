@@ -171,11 +171,17 @@ impl Lowering {
         let half = (budget.min(self.let_budget) / 2).saturating_sub(4);
         let mut xs: Vec<Expr> =
             xs.into_iter().map(|x| if self.width(&x) + 2 > half { self.hoist(x) } else { x }).collect();
-        while xs.len() > 2 && self.width(&make(xs.clone())) > budget {
+        // k operands print at least 2k − 1 characters (one each, and an operator
+        // between), so a list longer than that bound is too wide without printing it,
+        // and no prefix longer than it fits a `let`: the same decisions, without
+        // printing the whole list at every step (quadratic on long sums).
+        let surely_wider = |k: usize, width: usize| 2 * k > width + 1;
+        while xs.len() > 2 && (surely_wider(xs.len(), budget) || self.width(&make(xs.clone())) > budget) {
             // The longest prefix of at least 2 operands that fits: a prefix prints no
             // shorter than its own prefixes, so bisection finds it.
             let fits = |k: usize| self.width(&make(xs[..k].to_vec())) <= self.let_budget;
-            let (mut lo, mut hi) = (2, xs.len() - 1);
+            let cap = (self.let_budget + 1) / 2;
+            let (mut lo, mut hi) = (2, (xs.len() - 1).min(cap.max(2)));
             while lo < hi {
                 let mid = (lo + hi).div_ceil(2);
                 if fits(mid) {
