@@ -246,3 +246,129 @@ fn arm_with(n: usize, prismatic: Option<usize>) -> String {
     });
     serde_json::to_string_pretty(&model).expect("a JSON value serialises")
 }
+
+/// A Gough–Stewart platform (issue 24, item 1): a fixed base, six legs and a top plate,
+/// 24 coordinates and 18 holonomic rows.
+///
+/// - The top plate (`plate`, frame `P`: rotations x(α), y(β), z(γ)) has its centre of
+///   mass at (x, y, z): the six independent coordinates `x y z alpha beta gamma`.
+/// - Leg i (1…6) is hinged at the base point `base{i}` = (bx_i, by_i, 0) by a universal
+///   joint: its frame `L{i}` is a constant rotation z(ψᵢ), y(θᵢ) that points its z axis
+///   along the leg at the home pose, then the joint angles x(aᵢ), y(bᵢ). Along that axis
+///   the prismatic actuator extends to the length sᵢ: the cylinder `cyl{i}` (mass mc, a
+///   rod of length lc from the base point) and the piston `piston{i}` (mass mp, a rod of
+///   length lp ending at the tip `tip{i}`, sᵢ from the base point). The actuator force
+///   uᵢ (an input) does the work uᵢ δsᵢ: the generalized force of sᵢ.
+/// - `constraints.coincide`: each tip is at its plate point `plate{i}` ((px_i, py_i, 0)
+///   in P from the plate's centre), three rows each; the dependent coordinates are the
+///   legs' aᵢ, bᵢ, sᵢ (18).
+///
+/// The base points sit on a circle of radius rb in pairs at 120° k ∓ δb, the plate
+/// points on a circle of radius rp at 120° k ∓ (60° − δp), so neighbouring legs cross
+/// (the usual 6-6 arrangement). The reference is the home pose: the plate level at the
+/// height h0 above the base centre, every aᵢ = bᵢ = 0 and sᵢ = L0ᵢ, where Φ = 0 holds
+/// exactly (ψᵢ, θᵢ and L0ᵢ are parameters whose defaults follow the geometry), with the
+/// actuator forces of the static equilibrium there as reference inputs.
+pub fn stewart() -> String {
+    let mut coords: Vec<String> = ["x", "y", "z", "alpha", "beta", "gamma"].iter().map(|c| c.to_string()).collect();
+    let mut params = Map::new();
+    for (name, value) in [
+        ("g", json!(9.81)),
+        ("mP", json!(10.0)),
+        ("JPx", json!(0.25)),
+        ("JPy", json!(0.25)),
+        ("JPz", json!(0.45)),
+        ("mc", json!(1.0)),
+        ("lc", json!(0.4)),
+        ("mp", json!(0.5)),
+        ("lp", json!(0.4)),
+        ("rb", json!(0.5)),
+        ("rp", json!(0.3)),
+        ("h0", json!(0.6)),
+        ("db", json!("pi/18")),
+        ("dp", json!("pi/18")),
+    ] {
+        params.insert(name.into(), value);
+    }
+    let mut frames = Map::new();
+    frames.insert("P".into(), json!({"rotation": [["x", "alpha"], ["y", "beta"], ["z", "gamma"]]}));
+    let mut points = Map::new();
+    let mut bodies = vec![json!({
+        "name": "plate", "mass": "mP", "position": ["x", "y", "z"], "frame": "P", "inertia": ["JPx", "JPy", "JPz"],
+    })];
+    let mut coincide = Vec::new();
+    let mut dependent = Vec::new();
+    let mut point = Map::new();
+    for c in &coords {
+        point.insert(c.clone(), json!(if c == "z" { "h0" } else { "0" }));
+    }
+    for i in 1..=6 {
+        let k = (i - 1) / 2;
+        let sign = if i % 2 == 1 { "-" } else { "+" };
+        let base = format!("2*pi*{k}/3 {sign} db");
+        let top = format!("2*pi*{k}/3 {sign} (pi/3 - dp)");
+        params.insert(format!("bx{i}"), json!(format!("rb*cos({base})")));
+        params.insert(format!("by{i}"), json!(format!("rb*sin({base})")));
+        params.insert(format!("px{i}"), json!(format!("rp*cos({top})")));
+        params.insert(format!("py{i}"), json!(format!("rp*sin({top})")));
+        let (dx, dy) = (format!("(px{i} - bx{i})"), format!("(py{i} - by{i})"));
+        params.insert(format!("psi{i}"), json!(format!("atan2({dy}, {dx})")));
+        params.insert(format!("theta{i}"), json!(format!("atan2(sqrt({dx}^2 + {dy}^2), h0)")));
+        params.insert(format!("L0{i}"), json!(format!("sqrt({dx}^2 + {dy}^2 + h0^2)")));
+        let (a, b, s) = (format!("a{i}"), format!("b{i}"), format!("s{i}"));
+        frames.insert(
+            format!("L{i}"),
+            json!({"rotation": [["z", format!("psi{i}")], ["y", format!("theta{i}")], ["x", a], ["y", b]]}),
+        );
+        points.insert(format!("base{i}"), json!([format!("bx{i}"), format!("by{i}"), "0"]));
+        points.insert(
+            format!("tip{i}"),
+            json!({"from": format!("base{i}"), "in": format!("L{i}"), "offset": ["0", "0", s]}),
+        );
+        points.insert(
+            format!("plate{i}"),
+            json!({"from": "plate", "in": "P", "offset": [format!("px{i}"), format!("py{i}"), "0"]}),
+        );
+        bodies.push(json!({
+            "name": format!("cyl{i}"), "mass": "mc", "frame": format!("L{i}"),
+            "position": {"from": format!("base{i}"), "in": format!("L{i}"), "offset": ["0", "0", "lc/2"]},
+            "inertia": {"rod": {"length": "lc", "axis": "z"}},
+        }));
+        bodies.push(json!({
+            "name": format!("piston{i}"), "mass": "mp", "frame": format!("L{i}"),
+            "position": {"from": format!("tip{i}"), "in": format!("L{i}"), "offset": ["0", "0", "-lp/2"]},
+            "inertia": {"rod": {"length": "lp", "axis": "z"}},
+        }));
+        coincide.push(json!({"a": format!("tip{i}"), "b": format!("plate{i}")}));
+        dependent.extend([a.clone(), b.clone(), s.clone()]);
+        point.insert(a.clone(), json!("0"));
+        point.insert(b.clone(), json!("0"));
+        point.insert(s.clone(), json!(format!("L0{i}")));
+        coords.extend([a, b, s]);
+    }
+    let inputs: Vec<String> = (1..=6).map(|i| format!("u{i}")).collect();
+    // The actuator forces that hold the home pose (by the platform's symmetry each leg
+    // carries a sixth of the plate's weight): the leg at the angle θ from the vertical
+    // (cos θ = h0/L0, sin θ = ρ/L0) pushes the plate with F = −(F_e e + F_⊥ n), the
+    // moment of its own weight about the base joint needs F_⊥ = g sin θ (mc lc/2 +
+    // mp (L0 − lp/2))/L0, the plate's weight F_e cos θ + F_⊥ sin θ = −mP g/6, and the
+    // piston along the leg u = mp g cos θ − F_e.
+    let reference_inputs: Map<String, Value> = (1..=6)
+        .map(|i| {
+            let u =
+                format!("mp*g*h0/L0{i} + (mP*g/6 + g*(L0{i}^2 - h0^2)/L0{i}^3*(mc*lc/2 + mp*(L0{i} - lp/2)))*L0{i}/h0");
+            (format!("u{i}"), json!(u))
+        })
+        .collect();
+    let forces: Vec<String> =
+        coords.iter().map(|c| c.strip_prefix('s').map_or("0".to_string(), |i| format!("u{i}"))).collect();
+    let model = json!({
+        "name": "stewart",
+        "description": "Gough-Stewart platform: a fixed base, six legs with a universal joint at the base and a prismatic actuator (input force u_i), each tip at its point of the top plate (coincide: 18 holonomic rows, the legs' coordinates dependent), gravity; linearized about the home pose (issue 24, item 1).",
+        "coordinates": coords, "parameters": params, "inputs": inputs, "frames": frames, "points": points,
+        "bodies": bodies, "gravity": ["0", "0", "-g"], "generalized_forces": forces,
+        "constraints": {"coincide": coincide, "dependent": dependent},
+        "linearize": {"point": point, "inputs": reference_inputs},
+    });
+    serde_json::to_string_pretty(&model).expect("a JSON value serialises")
+}

@@ -156,7 +156,10 @@ pub fn constrained(
     let reference = Reference::named(model, tape, s, &Values { q, qd, qdd, inputs }, &mut named);
     let here = |a: &Atom| reference.value(a);
     let deriv = |a: &Atom, v: &str| reference.partial(a, v);
-    let mut l = linearize::constrained::derive_with(model, s, r, lin, &here, &deriv)?;
+    // W = T at the reference (A_d⁻¹ is already eliminated on the list); adj/det of Φ_q
+    // at the reference only with nonholonomic rows.
+    let w = linearize::constrained::tangent_of_velocity_transform(r, &here);
+    let mut l = linearize::constrained::derive_with(model, s, r, lin, &here, &deriv, w)?;
     drop(reference);
     numeric_residual(model, tape, &named, &mut l);
     Ok((l, named))

@@ -61,13 +61,15 @@ pub fn derive(model: &Model, k: &Kinematics, r: &Reduced, lin: &Linearize) -> Re
             here(&cas::d(x, v))
         }
     };
-    derive_with(model, s, r, lin, &here, &deriv)
+    derive_with(model, s, r, lin, &here, &deriv, None)
 }
 
 /// [`derive()`] with the values at the reference (`here`) and the partial derivatives
 /// there by a q, q̇ or input (`deriv`) given: symbolic differentiation of closed forms,
 /// or forward mode through named intermediates
-/// ([`crate::intermediates::linear::Reference`]).
+/// ([`crate::intermediates::linear::Reference`]). `w` is the tangent W when the caller
+/// has it ([`tangent_of_velocity_transform`]); `None` computes it from Φ_q at the
+/// reference by adj/det (small k only).
 pub fn derive_with(
     model: &Model,
     s: &crate::kinematics::Symbols,
@@ -75,6 +77,7 @@ pub fn derive_with(
     lin: &Linearize,
     here: &dyn Fn(&Atom) -> Atom,
     deriv: &dyn Fn(&Atom, &str) -> Atom,
+    w: Option<Matrix>,
 ) -> Result<Linearized, Vec<Problem>> {
     let f = s.dof();
     let t = &s.t;
@@ -84,7 +87,10 @@ pub fn derive_with(
     let ind = &r.independent_index;
     let fi = ind.len();
 
-    let w = tangent(r, &positions, dependent, here).ok_or_else(|| vec![singular(&s.q, dependent)])?;
+    let w = match w {
+        Some(w) => w,
+        None => tangent(r, &positions, dependent, here).ok_or_else(|| vec![singular(&s.q, dependent)])?,
+    };
     // ∂x/∂q_s along Φ = 0: Σ_j ∂x/∂q_j W_j.
     let along = |x: &Atom| -> Vec<Atom> {
         let dq: Vec<Atom> = s.q.iter().map(|q| deriv(x, q)).collect();
@@ -198,6 +204,20 @@ fn tangent(r: &Reduced, positions: &[usize], dependent: &[usize], here: &dyn Fn(
         }
     }
     Some(w)
+}
+
+/// W at the reference read off the velocity transform, W = T(q_r): without
+/// nonholonomic rows A = Φ_q, the independent velocities are the rates of q_s and
+/// T_d = −Φ_{q,d}⁻¹ Φ_{q,s}, which is W at every state (the reduction on intermediates
+/// has it as named entries, whose reference values `here` gives). `None` with
+/// nonholonomic rows, where T also eliminates the nonholonomic dependent velocities.
+pub fn tangent_of_velocity_transform(r: &Reduced, here: &dyn Fn(&Atom) -> Atom) -> Option<Matrix> {
+    let f = r.t.len();
+    let positions: Vec<usize> = (0..f).filter(|i| !r.holonomic_dependent.contains(i)).collect();
+    if r.jacobian.len() != r.holonomic_jacobian.len() || positions != r.independent_index {
+        return None;
+    }
+    Some(r.t.iter().map(|row| row.iter().map(here).collect()).collect())
 }
 
 fn singular(coordinates: &[String], dependent: &[usize]) -> Problem {
