@@ -2,7 +2,9 @@
 //! compiled with clippy `-D warnings`, then simulated for 10 s with the generated `rhs`
 //! (z = [q; q̇_i], RK4): energy conservation of a conservative closed loop and of the rolling disc, the
 //! holonomic drift |Φ| with `project` and without, the constraint forces against the
-//! closed form, and the linear models' A and B against the derivation's numeric section.
+//! closed form, and the linear models' A and B against the derivation's numeric section;
+//! the Gough–Stewart platform's Φ, A q̇ and energy along a motion and its constraint
+//! forces under a static load against a hand force and moment balance.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -32,6 +34,11 @@ fn tape_models() -> Vec<(String, eomgen::model::Model)> {
     chain.as_object_mut().unwrap().remove("linearize");
     chain["gravity"] = serde_json::json!(["0", "0", "0"]);
     out.push(("closed_chain".to_string(), eomgen::model::from_str(&chain.to_string()).unwrap()));
+    // The Gough–Stewart platform (issue 24): 24 coordinates, 18 rows; its Auto form is
+    // that route. Without its linear model (the module is half the size).
+    let mut stewart: serde_json::Value = serde_json::from_str(&eomgen::generators::stewart()).unwrap();
+    stewart.as_object_mut().unwrap().remove("linearize");
+    out.push(("stewart".to_string(), eomgen::model::from_str(&stewart.to_string()).unwrap()));
     out
 }
 
@@ -89,6 +96,103 @@ macro_rules! linear {
     }};
 }
 
+/// The Gough–Stewart platform: 2 s of free motion (no gravity, no force; RK4, dt = 4e-3)
+/// with and without `project`: the largest |Φ|, |A q̇| (the velocity-level constraints,
+/// q̇ = T q̇_i + τ) and |E − E0|; then a static load: massless legs, the plate's weight at
+/// a pose off the symmetric one, the leg forces f from the 6 × 6 balance of forces and
+/// moments on the plate solved here (each leg a two-force member along its axis e_i), the
+/// actuators set to f: q̈_i must vanish and λ of leg i (its tip's `coincide` rows, the
+/// force of the plate on the leg) must be −f_i e_i.
+fn stewart_checks() {
+    use nalgebra::{Matrix3, SMatrix, Vector3};
+    use stewart::*;
+    let param = |p: &Params, name: &str| p.to_array()[PARAMETERS.iter().position(|n| *n == name).unwrap()];
+    let home = |p: &Params| {
+        let mut q = SVector::<f64, NQ>::zeros();
+        q[2] = p.h0;
+        for i in 0..6 {
+            q[8 + 3 * i] = param(p, &format!("L0{}", i + 1));
+        }
+        q
+    };
+    let mut p = Params::default();
+    p.g = 0.0;
+    let u = SVector::<f64, NU>::zeros();
+    let mut q0 = home(&p);
+    q0[0] = 0.02;
+    q0[3] = 0.05;
+    q0[5] = -0.04;
+    let q0 = project(0.0, &q0, &p);
+    let qdi0 = SVector::<f64, NI>::from_row_slice(&[0.05, -0.1, 0.075, 0.25, -0.15, 0.2]);
+    let energy_of = |z: &SVector<f64, NZ>| {
+        let q: SVector<f64, NQ> = z.fixed_rows::<NQ>(0).into_owned();
+        let qdi: SVector<f64, NI> = z.fixed_rows::<NI>(NQ).into_owned();
+        let (t, v) = energy(0.0, &q, &velocities(0.0, &q, &qdi, &p), &p);
+        t + v
+    };
+    for projected in [false, true] {
+        let mut z = SVector::<f64, NZ>::zeros();
+        z.fixed_rows_mut::<NQ>(0).copy_from(&q0);
+        z.fixed_rows_mut::<NI>(NQ).copy_from(&qdi0);
+        let e0 = energy_of(&z);
+        let (mut drift, mut velocity, mut energy_error) = (0.0_f64, 0.0_f64, 0.0_f64);
+        let dt = 4e-3;
+        for k in 0..500 {
+            let t = k as f64 * dt;
+            let k1 = rhs(t, &z, &u, &p);
+            let k2 = rhs(t + dt / 2.0, &(z + k1 * (dt / 2.0)), &u, &p);
+            let k3 = rhs(t + dt / 2.0, &(z + k2 * (dt / 2.0)), &u, &p);
+            let k4 = rhs(t + dt, &(z + k3 * dt), &u, &p);
+            z += (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (dt / 6.0);
+            if projected {
+                let q = project(t + dt, &z.fixed_rows::<NQ>(0).into_owned(), &p);
+                z.fixed_rows_mut::<NQ>(0).copy_from(&q);
+            }
+            let q: SVector<f64, NQ> = z.fixed_rows::<NQ>(0).into_owned();
+            let qdi: SVector<f64, NI> = z.fixed_rows::<NI>(NQ).into_owned();
+            drift = drift.max(constraint_residuals(t + dt, &q, &p).norm());
+            velocity = velocity.max((constraint_matrix(t + dt, &q, &p) * velocities(t + dt, &q, &qdi, &p)).norm());
+            energy_error = energy_error.max((energy_of(&z) - e0).abs());
+        }
+        println!("stewart projected={projected} drift={drift:e} velocity={velocity:e} energy={energy_error:e} e0={e0}");
+    }
+    let mut p = Params::default();
+    p.mc = 0.0;
+    p.mp = 0.0;
+    let mut q = home(&p);
+    for (i, dq) in [0.03, -0.02, 0.04, 0.06, -0.05, 0.08].iter().enumerate() {
+        q[i] += dq;
+    }
+    let q = project(0.0, &q, &p);
+    let (sa, ca) = q[3].sin_cos();
+    let (sb, cb) = q[4].sin_cos();
+    let (sg, cg) = q[5].sin_cos();
+    let rotation = Matrix3::new(1.0, 0.0, 0.0, 0.0, ca, -sa, 0.0, sa, ca)
+        * Matrix3::new(cb, 0.0, sb, 0.0, 1.0, 0.0, -sb, 0.0, cb)
+        * Matrix3::new(cg, -sg, 0.0, sg, cg, 0.0, 0.0, 0.0, 1.0);
+    let centre = Vector3::new(q[0], q[1], q[2]);
+    let mut balance = SMatrix::<f64, 6, 6>::zeros();
+    let mut axes = Vec::new();
+    for i in 1..=6 {
+        let base = Vector3::new(param(&p, &format!("bx{i}")), param(&p, &format!("by{i}")), 0.0);
+        let arm = rotation * Vector3::new(param(&p, &format!("px{i}")), param(&p, &format!("py{i}")), 0.0);
+        let e = (centre + arm - base).normalize();
+        balance.fixed_view_mut::<3, 1>(0, i - 1).copy_from(&e);
+        balance.fixed_view_mut::<3, 1>(3, i - 1).copy_from(&arm.cross(&e));
+        axes.push(e);
+    }
+    let load = SVector::<f64, 6>::new(0.0, 0.0, p.m_p * p.g, 0.0, 0.0, 0.0);
+    let f = balance.lu().solve(&load).unwrap();
+    let u = SVector::<f64, NU>::from_iterator(f.iter().copied());
+    let mut z = SVector::<f64, NZ>::zeros();
+    z.fixed_rows_mut::<NQ>(0).copy_from(&q);
+    let acceleration = rhs(0.0, &z, &u, &p).fixed_rows::<NI>(NQ).norm();
+    let lambda = constraint_forces(0.0, &q, &SVector::zeros(), &u, &p);
+    let error = (0..6).map(|i| (lambda.fixed_rows::<3>(3 * i) + axes[i] * f[i]).norm()).fold(0.0, f64::max);
+    let spread = f.max() - f.min();
+    println!("stewart statics acceleration={acceleration:e} lambda={error:e} force={} spread={spread:e}", f.norm());
+}
+
 fn main() {
     simulate!(four_bar, [1.0, 0.5, 1.6], [3.0]);
     simulate!(slider_crank, [0.4, 0.1, 0.35], [5.0]);
@@ -118,6 +222,7 @@ fn main() {
     simulate!(slider_crank_tape, [0.4, 0.1, 0.35], [5.0]);
     simulate!(rolling_disc_tape, [0.0, 0.0, 0.0, 0.3, 0.0], [0.5, 0.0, 6.0]);
     simulate!(closed_chain, [0.0, 0.3, 0.0, 0.0, 0.0, -0.6, 0.0, 0.0], [0.02, -0.01, 0.01, 0.02, -0.004]);
+    stewart_checks();
     // The linear models (column-major A then B).
     linear!(rolling_wheel);
     linear!(slider_crank);
@@ -216,6 +321,20 @@ fn generated_constrained_models_simulate_and_conserve() {
     assert!(value(&out, "rolling_disc projected=true", "drift") == 0.0, "{out}");
     assert!(value(&out, "disc_on_incline lambda", "lambda") < 1e-12, "{out}");
     assert!(value(&out, "rolling_wheel closed_form", "closed_form") < 1e-12, "{out}");
+    // The Gough–Stewart platform: Φ = 0 and A q̇ = 0 kept along the motion with
+    // `project`, T constant (no gravity, no force); at a static load the hand leg forces
+    // hold the plate and are the constraint forces.
+    let e0 = value(&out, "stewart projected=true", "e0");
+    assert!(value(&out, "stewart projected=true", "drift") < 1e-10, "{out}");
+    assert!(value(&out, "stewart projected=true", "velocity") < 1e-10, "{out}");
+    assert!(value(&out, "stewart projected=false", "velocity") < 1e-10, "{out}");
+    assert!(value(&out, "stewart projected=false", "energy") < 1e-9 * e0, "{out}");
+    assert!(value(&out, "stewart projected=false", "drift") < 1e-6, "{out}");
+    let force = value(&out, "stewart statics", "force");
+    assert!(value(&out, "stewart statics", "acceleration") < 1e-9, "{out}");
+    assert!(value(&out, "stewart statics", "lambda") < 1e-10 * force, "{out}");
+    // Off the symmetric pose the legs carry different forces (the check is not void).
+    assert!(value(&out, "stewart statics", "spread") > 1e-3 * force, "{out}");
     // The generated linear models: A and B equal the derivation's numeric section.
     for (name, file) in
         [("rolling_wheel", "rolling_wheel"), ("slider_crank", "slider_crank"), ("slider_crank_tape", "slider_crank")]

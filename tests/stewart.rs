@@ -107,7 +107,7 @@ fn platform_is_derived_on_intermediates_with_the_legs_dependent() {
 #[test]
 fn home_pose_is_an_equilibrium_at_the_hand_actuator_forces() {
     let d = platform();
-    let all = format!("{:?}", d.warnings);
+    let all = format!("{:?} {:?}", d.warnings, d.linearized.as_ref().unwrap().warnings);
     assert!(!all.contains("not an equilibrium"), "{all}");
     let r = d.constraints.as_ref().unwrap();
     let (q, u) = reference(d);
