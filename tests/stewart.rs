@@ -180,7 +180,11 @@ fn stiffness_is_the_derivative_of_the_reduced_forces_along_the_manifold() {
         let (plus, minus) = (step(eps), step(-eps));
         for i in 0..6 {
             let fd = (plus[i] - minus[i]) / (2.0 * eps);
-            assert!(close(stiffness[(i, c)], fd, 1e-6), "(K + N)[{i}][{c}] = {} vs {fd}\n{stiffness}", stiffness[(i, c)]);
+            assert!(
+                close(stiffness[(i, c)], fd, 1e-6),
+                "(K + N)[{i}][{c}] = {} vs {fd}\n{stiffness}",
+                stiffness[(i, c)]
+            );
         }
     }
     let mut mass = Numbers::new(d, &r.mass_matrix.iter().flatten().cloned().collect::<Vec<_>>());
