@@ -97,7 +97,7 @@ macro_rules! linear {
 }
 
 /// The Gough–Stewart platform: 2 s of free motion (no gravity, no force; RK4, dt = 4e-3)
-/// with and without `project`: the largest |Φ|, |A q̇| (the velocity-level constraints,
+/// from 1e-7 off Φ = 0, with and without `project`: the largest |Φ|, |A q̇| (the velocity-level constraints,
 /// q̇ = T q̇_i + τ) and |E − E0|; then a static load: massless legs, the plate's weight at
 /// a pose off the symmetric one, the leg forces f from the 6 × 6 balance of forces and
 /// moments on the plate solved here (each leg a two-force member along its axis e_i), the
@@ -122,7 +122,10 @@ fn stewart_checks() {
     q0[0] = 0.02;
     q0[3] = 0.05;
     q0[5] = -0.04;
-    let q0 = project(0.0, &q0, &p);
+    // Started 1e-7 off Φ = 0 (in s1): without `project` the offset stays, with it the
+    // first step puts the legs back.
+    let mut q0 = project(0.0, &q0, &p);
+    q0[8] += 1e-7;
     let qdi0 = SVector::<f64, NI>::from_row_slice(&[0.05, -0.1, 0.075, 0.25, -0.15, 0.2]);
     let energy_of = |z: &SVector<f64, NZ>| {
         let q: SVector<f64, NQ> = z.fixed_rows::<NQ>(0).into_owned();
@@ -329,7 +332,8 @@ fn generated_constrained_models_simulate_and_conserve() {
     assert!(value(&out, "stewart projected=true", "velocity") < 1e-10, "{out}");
     assert!(value(&out, "stewart projected=false", "velocity") < 1e-10, "{out}");
     assert!(value(&out, "stewart projected=false", "energy") < 1e-9 * e0, "{out}");
-    assert!(value(&out, "stewart projected=false", "drift") < 1e-6, "{out}");
+    let free = value(&out, "stewart projected=false", "drift");
+    assert!((1e-8..1e-6).contains(&free), "{out}");
     let force = value(&out, "stewart statics", "force");
     assert!(value(&out, "stewart statics", "acceleration") < 1e-9, "{out}");
     assert!(value(&out, "stewart statics", "lambda") < 1e-10 * force, "{out}");
