@@ -180,7 +180,7 @@ impl Lowering {
             // The longest prefix of at least 2 operands that fits: a prefix prints no
             // shorter than its own prefixes, so bisection finds it.
             let fits = |k: usize| self.width(&make(xs[..k].to_vec())) <= self.let_budget;
-            let cap = (self.let_budget + 1) / 2;
+            let cap = self.let_budget.div_ceil(2);
             let (mut lo, mut hi) = (2, (xs.len() - 1).min(cap.max(2)));
             while lo < hi {
                 let mid = (lo + hi).div_ceil(2);
