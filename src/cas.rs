@@ -14,6 +14,9 @@ use symbolica::symbol;
 
 use crate::expr::{Expr, Func};
 
+mod parity;
+pub use parity::parity;
+
 /// Symbolica's user functions for the functions it does not know by themselves, each
 /// with its derivative rule (∂f/∂ of the argument asked for; Symbolica applies the
 /// chain rule). `abs` and `sign` are piecewise: d|x| = sign(x) dx, d sign(x) = 0
@@ -208,8 +211,12 @@ fn trig_at_rational_pi(sine: bool, n: i128, d: i128) -> Option<Atom> {
 
 /// sin or cos of an argument that may hold π: exact at rational multiples of π/6
 /// and π/4, and shifted by multiples of π/2 (`sin(x + pi/2) = cos(x)`).
+/// The sign taken out of a negative argument: `sin(-x) = -sin(x)`, `cos(-x) = cos(x)`.
 fn trig(sine: bool, a: &Atom) -> Atom {
-    let plain = |a: &Atom| if sine { a.sin() } else { a.cos() };
+    if let Some(d) = parity::distributed(a) {
+        return trig(sine, &d);
+    }
+    let plain = |a: &Atom| odd_even(sine, a);
     if !a.contains_symbol(Symbol::PI) {
         return plain(a);
     }
@@ -248,10 +255,31 @@ fn trig(sine: bool, a: &Atom) -> Atom {
     let m = ((2 * n) / d).rem_euclid(4);
     let x = to_atom(&if rest.len() == 1 { rest.pop().expect("one term") } else { Expr::Add(rest) });
     match (sine, m) {
-        (true, 0) | (false, 3) => x.sin(),
-        (true, 1) | (false, 0) => x.cos(),
-        (true, 2) | (false, 1) => -x.sin(),
-        _ => -x.cos(),
+        (true, 0) | (false, 3) => odd_even(true, &x),
+        (true, 1) | (false, 0) => odd_even(false, &x),
+        (true, 2) | (false, 1) => -odd_even(true, &x),
+        _ => -odd_even(false, &x),
+    }
+}
+
+/// The argument of a sine or cosine without its sign: (−x, true) for a negative x
+/// (canonical sign, see [`parity`]), else (x, false). So sin x = ±sin(first), cos x =
+/// cos(first).
+pub fn unsigned(x: &Atom) -> (Atom, bool) {
+    if parity::negative(x) {
+        (parity::minus(x), true)
+    } else {
+        (x.clone(), false)
+    }
+}
+
+/// sin x or cos x with the parity applied where x is negative (see [`parity`]).
+fn odd_even(sine: bool, x: &Atom) -> Atom {
+    match (parity::negative(x), sine) {
+        (false, true) => x.sin(),
+        (false, false) => x.cos(),
+        (true, true) => -parity::minus(x).sin(),
+        (true, false) => parity::minus(x).cos(),
     }
 }
 
@@ -444,30 +472,33 @@ pub fn is_trivial(a: &Atom) -> bool {
 }
 
 /// Substitutes symbols by atoms from a table (for long substitution lists used often).
+/// A sine or cosine whose argument the substitution made negative takes the sign out
+/// ([`parity`]), as [`subs`] does.
 pub fn subs_table(a: &Atom, map: &HashMap<Symbol, Atom>) -> Atom {
-    a.replace_map(|v, _ctx, out| {
+    parity(&a.replace_map(|v, _ctx, out| {
         if let AtomView::Var(x) = v {
             if let Some(r) = map.get(&x.get_symbol()) {
                 **out = r.clone();
             }
         }
-    })
+    }))
 }
 
-/// Substitutes symbols by atoms, all at once.
+/// Substitutes symbols by atoms, all at once; a sine or cosine whose argument the
+/// substitution made negative (`sin(q1 - q2)` at q1 = 0) takes the sign out ([`parity`]).
 pub fn subs(a: &Atom, pairs: &[(String, Atom)]) -> Atom {
     if pairs.is_empty() {
         return a.clone();
     }
     let map: HashMap<Symbol, &Atom> = pairs.iter().map(|(s, v)| (symbol(s), v)).collect();
     // One walk with a table lookup per variable; pattern matching is far slower here.
-    a.replace_map(|v, _ctx, out| {
+    parity(&a.replace_map(|v, _ctx, out| {
         if let AtomView::Var(x) = v {
             if let Some(r) = map.get(&x.get_symbol()) {
                 **out = (*r).clone();
             }
         }
-    })
+    }))
 }
 
 /// Cancels common factors of numerators and denominators.
@@ -633,6 +664,66 @@ mod tests {
             };
             let (a, b) = (e.eval(&env).unwrap(), roundtrip(s).eval(&env).unwrap());
             assert!((a - b).abs() < 1e-15, "{s}");
+        }
+    }
+
+    /// Issue 24, item 4: the sign comes out of a sine or cosine wherever one is built.
+    #[test]
+    fn odd_and_even_take_the_sign_out() {
+        assert_eq!(n("sin(-lam)"), "-sin(lam)");
+        assert_eq!(n("cos(-lam)"), "cos(lam)");
+        assert_eq!(n("tan(-lam)"), n("-tan(lam)"));
+        assert_eq!(n("sin(-3/10)"), "-sin(3/10)");
+        assert_eq!(n("cos(-2*x*y)"), "cos(2*x*y)");
+        // A sum is negative when its first term in the canonical order is.
+        assert_eq!(n("sin(b - a)"), "-sin(a - b)");
+        assert_eq!(n("sin(a - b)"), "sin(a - b)");
+        assert_eq!(n("cos(b - a)"), "cos(a - b)");
+        assert_eq!(n("sin(-x + pi/4)"), "-sin(x - pi/4)");
+        assert_eq!(n("sin(-x - pi/2)"), "-cos(x)");
+        // The steering head's sum cancels by the computer algebra's own arithmetic.
+        assert_eq!(n("cos(l)*sin(-l) + cos(-l)*sin(l)"), "0");
+        assert_eq!(n("(cos(lam)*sin(-lam) + cos(-lam)*sin(lam))^2"), "0");
+        assert_eq!(n("sin(a - b) + sin(b - a)"), "0");
+        assert_eq!(n("sin(-(a - b)) + sin(a - b) + cos(-(b - a)) - cos(2*(b - a)/2)"), "0");
+    }
+
+    /// A substitution that makes an argument negative (sin(q1 - q2) at q1 = 0) takes the
+    /// sign out too; so does [`parity`] on an atom built with Symbolica's own sine.
+    #[test]
+    fn substitutions_and_raw_atoms_take_the_sign_out() {
+        let a = to_atom(&parse("sin(q1 - q2) + cos(q1 - q2)*x").unwrap());
+        let b = subs(&a, &[("q1".into(), num(0, 1))]);
+        assert_eq!(to_expr(&b).to_string(), "x*cos(q2) - sin(q2)");
+        let map: HashMap<Symbol, Atom> = [(symbol("q1"), num(0, 1))].into_iter().collect();
+        assert_eq!(subs_table(&a, &map), b);
+        let raw = (-var("x")).sin() * var("y") + (var("a") - var("b")).cos().pow(num(2, 1)) + (-var("z")).cos();
+        let p = parity(&raw);
+        assert_eq!(to_expr(&p).to_string(), "-y*sin(x) + cos(a - b)^2 + cos(z)");
+        assert_eq!(parity(&p), p);
+        // Inside other functions and powers.
+        let raw = (-var("x")).sin().exp() + (-var("x")).sin().pow(var("y"));
+        assert_eq!(to_expr(&parity(&raw)), to_expr(&to_atom(&parse("exp(-sin(x)) + (-sin(x))^y").unwrap())));
+    }
+
+    #[test]
+    fn exactly_one_of_x_and_minus_x_is_negative() {
+        for s in [
+            "lam",
+            "-lam",
+            "a - b",
+            "b - a",
+            "(a - b)^3",
+            "(b - a)^3",
+            "-(a - b)^3 + c",
+            "2*(b - a)*c",
+            "pi - x",
+            "-3/7",
+        ] {
+            let x = to_atom(&parse(s).unwrap());
+            assert_ne!(unsigned(&x).1, unsigned(&-&x).1, "{s}");
+            let (y, _) = unsigned(&x);
+            assert!(!unsigned(&y).1, "{s}");
         }
     }
 

@@ -6,7 +6,10 @@
 //! - Rust: every printed tree goes into one generated program, compiled once with
 //!   `rustc -D warnings` and run; its values are compared with the tree's own;
 //! - LaTeX: printed, read back by the independent evaluator `common::latex_eval`, and
-//!   compared with the tree's own value (1e-12).
+//!   compared with the tree's own value (1e-12);
+//! - signs out of trigonometric arguments (issue 24): the normal form, `cas::parity` of
+//!   raw atoms and the simplifier keep the value (1e-12), print no `sin(-` or `cos(-`
+//!   and are fixed points.
 //!
 //! The trees contain what the derivation makes and what broke the printers before:
 //! `Mul(-1, Add)`, nested negations, fractions of sums, powers of negative bases,
@@ -353,5 +356,108 @@ proptest! {
         check_evaluator(&e)?;
         prop_assume!(!exp_of_log(&e));
         check_evaluator(&cas::to_expr(&cas::to_atom(&e)))?;
+    }
+}
+
+/// `e` built with Symbolica's own sine and cosine (no sign taken out) where `e` has
+/// them, the rest through the converter: what a substitution can leave behind.
+fn raw_atom(e: &Expr) -> symbolica::atom::Atom {
+    use symbolica::atom::{Atom, AtomCore};
+    match e {
+        Expr::Fun(Func::Sin, x) => raw_atom(&x[0]).sin(),
+        Expr::Fun(Func::Cos, x) => raw_atom(&x[0]).cos(),
+        Expr::Add(xs) => xs.iter().fold(Atom::new(), |acc, x| acc + raw_atom(x)),
+        Expr::Mul(xs) => xs.iter().fold(Atom::num(1), |acc, x| acc * raw_atom(x)),
+        Expr::Pow(b, x) => raw_atom(b).pow(raw_atom(x)),
+        other => cas::to_atom(other),
+    }
+}
+
+/// The sines and cosines of an argument printed with a leading minus.
+fn negative_trig(e: &Expr, out: &mut Vec<String>) {
+    match e {
+        Expr::Fun(f @ (Func::Sin | Func::Cos), xs) => {
+            let printed = json_expr::print(&xs[0]);
+            if printed.starts_with('-') {
+                out.push(format!("{f}({printed})"));
+            }
+            negative_trig(&xs[0], out);
+        }
+        Expr::Add(v) | Expr::Mul(v) | Expr::Fun(_, v) => v.iter().for_each(|t| negative_trig(t, out)),
+        Expr::Pow(b, x) => {
+            negative_trig(b, out);
+            negative_trig(x, out);
+        }
+        _ => {}
+    }
+}
+
+/// Whether every sine, cosine and tangent has an argument below 100 at the point (the
+/// sine of 3·10⁴ loses 1e-12 to the rounding of its argument), and no tangent is near
+/// a pole (tan(tan(x)) magnifies the rounding of x by 1/cos²).
+fn small_angles(e: &Expr, env: &dyn Fn(&str) -> Option<f64>) -> bool {
+    match e {
+        Expr::Fun(f @ (Func::Sin | Func::Cos | Func::Tan), xs) => {
+            xs[0].eval(env).is_ok_and(|x| x.abs() < 100.0 && (*f != Func::Tan || x.cos().abs() > 0.1))
+                && small_angles(&xs[0], env)
+        }
+        Expr::Fun(_, xs) | Expr::Add(xs) | Expr::Mul(xs) => xs.iter().all(|x| small_angles(x, env)),
+        Expr::Pow(b, x) => small_angles(b, env) && small_angles(x, env),
+        _ => true,
+    }
+}
+
+/// The sign normalisation `n` of `e`: the value of `e` at random points (`tol`,
+/// relative), no sine or cosine of an argument printed with a leading minus, and a
+/// fixed point of `cas::parity` (which rewrites every negative argument it meets, by
+/// the canonical sign of the atom).
+fn check_parity(e: &Expr, n: &symbolica::atom::Atom, tol: f64) -> Result<(), TestCaseError> {
+    let ne = cas::to_expr(n);
+    for seed in 0..4 {
+        let env = point(seed);
+        if comparable(e, &env) && comparable(&ne, &env) && small_angles(e, &env) {
+            let (a, b) = (e.eval(&env).unwrap(), ne.eval(&env).unwrap());
+            prop_assert!((a - b).abs() <= tol * a.abs().max(b.abs()).max(1.0), "{e:?} → {ne}: {a} vs {b}");
+        }
+    }
+    let mut bad = Vec::new();
+    negative_trig(&ne, &mut bad);
+    prop_assert!(bad.is_empty(), "{e:?} → {ne}: {bad:?}");
+    prop_assert_eq!(&cas::parity(n), n, "not a fixed point: {}", ne);
+    // Read back (as a model string would be), the signs stay out.
+    negative_trig(&cas::to_expr(&cas::to_atom(&ne)), &mut bad);
+    prop_assert!(bad.is_empty(), "{ne} read back: {bad:?}");
+    Ok(())
+}
+
+/// Trees with negated and subtracted arguments of sines and cosines, often.
+fn signed_trig_tree() -> impl Strategy<Value = Expr> {
+    tree().prop_flat_map(|e| {
+        let neg = |e: Expr| Expr::Mul(vec![Expr::int(-1), e]);
+        (Just(e.clone()), tree(), proptest::sample::select(vec![Func::Sin, Func::Cos])).prop_map(move |(x, y, f)| {
+            let d = Expr::Add(vec![y.clone(), neg(x.clone())]);
+            Expr::Add(vec![
+                Expr::Mul(vec![Expr::Fun(f, vec![neg(x.clone())]), y.clone()]),
+                Expr::Fun(f, vec![d]),
+                Expr::Fun(Func::Sin, vec![Expr::Mul(vec![Expr::int(-2), x])]),
+            ])
+        })
+    })
+}
+
+proptest! {
+    #![proptest_config(Config { cases: 1000, failure_persistence: None, rng_seed: RngSeed::Fixed(24), ..Config::default() })]
+
+    /// Issue 24, item 4: odd and even signs out of trigonometric arguments, on the
+    /// converter's normal form (every sine built with the sign out), on raw atoms through
+    /// `cas::parity` (what a substitution leaves), and after the simplifier.
+    #[test]
+    fn signs_come_out_of_trigonometric_arguments(e in prop_oneof![tree(), signed_trig_tree()]) {
+        prop_assume!(!exp_of_log(&e));
+        check_parity(&e, &cas::to_atom(&e), 1e-12)?;
+        let raw = raw_atom(&e);
+        check_parity(&e, &cas::parity(&raw), 1e-12)?;
+        // Expanded, 1/(x - 1)^3 loses digits near x = 1: the normal-form test's 1e-9.
+        check_parity(&e, &eomgen::simplify::simplify(&cas::parity(&raw)), 1e-9)?;
     }
 }

@@ -240,12 +240,15 @@ impl Engine<'_> {
                     if theta.is_zero() {
                         continue;
                     }
-                    let tag = match cas::to_expr(&theta) {
+                    // cos(-x) = cos x and sin(-x) = -sin x share the entries of x.
+                    let (arg, flip) = cas::unsigned(&theta);
+                    let tag = match cas::to_expr(&arg) {
                         Expr::Sym(q) => q,
                         _ => format!("{name}_{}", k + 1),
                     };
-                    let c = self.tape.bind(cas::cos(&theta), &format!("c_{tag}"));
-                    let sn = self.tape.bind(cas::sin(&theta), &format!("s_{tag}"));
+                    let c = self.tape.bind(cas::cos(&arg), &format!("c_{tag}"));
+                    let sn = self.tape.bind(cas::sin(&arg), &format!("s_{tag}"));
+                    let sn = if flip { -sn } else { sn };
                     let a_pk = elementary_t(*axis, &c, &sn);
                     let e: V3 = std::array::from_fn(|i| Atom::num(i64::from(i == axis.index())));
                     let rate = self.s.dt(&theta);
