@@ -443,3 +443,88 @@ fn random_mechanisms_agree_with_the_expanded_form() {
     });
     assert!(supported > 0, "no random mechanism takes the intermediates route");
 }
+
+/// A steering head tilted by `lam`: the rotation sandwich y(lam) z(delta) y(-lam) on a
+/// rolling rear frame, with `sin(-lam)` and an identically zero sum
+/// `cos(lam)*sin(-lam) + cos(-lam)*sin(lam)` written into a position and the potential
+/// (issue 24, item 4). `head` is either the sandwich or the same rotation as a matrix.
+fn steering_head(head: &str, offset: &str, extra_potential: &str) -> String {
+    format!(
+        r#"{{
+  "name": "steering_head",
+  "coordinates": ["phi", "delta"],
+  "parameters": {{"m1": 10.0, "m2": 2.0, "h1": 0.6, "a2": 0.3, "b2": 0.1, "e2": 0.7, "k2": 3.0,
+                  "J1": 1.5, "J2x": 0.2, "J2y": 0.3, "J2z": 0.1, "lam": "pi/10", "k": 50.0, "g": 9.81}},
+  "frames": {{
+    "rear": {{"rotation": [["x", "phi"]]}},
+    "head": {{"parent": "rear", {head}}}
+  }},
+  "bodies": [
+    {{"name": "frame", "mass": "m1", "position": {{"in": "rear", "offset": ["0", "0", "h1"]}}, "frame": "rear",
+      "inertia": ["J1", "J1", "J1"]}},
+    {{"name": "fork", "mass": "m2", "position": {{"in": "head", "offset": [{offset}]}}, "frame": "head",
+      "inertia": ["J2x", "J2y", "J2z"]}}
+  ],
+  "gravity": ["0", "0", "-g"],
+  "potential": ["1/2*k*delta^2"{extra_potential}],
+  "linearize": {{"point": {{"phi": "0", "delta": "0"}}}}
+}}"#
+    )
+}
+
+#[test]
+fn a_steering_head_prints_no_sign_in_a_trigonometric_argument() {
+    let zero = "(cos(lam)*sin(-lam) + cos(-lam)*sin(lam))";
+    let sandwich = model(&steering_head(
+        r#""rotation": [["y", "lam"], ["z", "delta"], ["y", "-lam"]]"#,
+        &format!(r#""a2 + e2*{zero}", "-b2*sin(-lam)/sin(lam)", "h1*cos(-lam)/cos(lam)""#),
+        &format!(r#", "k2*{zero}^2*delta^2""#),
+    ));
+    // The same rotation, about the head axis u = (sin lam, 0, cos lam) of the rear
+    // frame by delta, written out by Rodrigues' formula:
+    // A = cos(delta) I + sin(delta) [u]x + (1 - cos(delta)) u u^T.
+    let (cd, sd, s, c) = ("cos(delta)", "sin(delta)", "sin(lam)", "cos(lam)");
+    let rodrigues = format!(
+        r#""matrix": [["{cd} + (1 - {cd})*{s}^2", "-{sd}*{c}", "(1 - {cd})*{s}*{c}"],
+                    ["{sd}*{c}", "{cd}", "-{sd}*{s}"],
+                    ["(1 - {cd})*{s}*{c}", "{sd}*{s}", "{cd} + (1 - {cd})*{c}^2"]]"#
+    );
+    let matrix = model(&steering_head(&rodrigues, r#""a2", "b2", "h1""#, ""));
+    let reference = derive(matrix.clone(), Form::Expanded);
+    let mut rng = Rng::new(24);
+    for form in [Form::Expanded, Form::Intermediates] {
+        let d = derive(sandwich.clone(), form);
+        assert_eq!(d.intermediates.is_empty(), form == Form::Expanded);
+        let doc = eomgen::emit::ir::doc(&d);
+        let latex_options = eomgen::emit::latex::LatexOptions { standalone: false, kinematics: true };
+        for (what, text) in [
+            ("JSON", eomgen::emit::json::to_string(&d)),
+            ("Rust", eomgen::emit::rust::module(&doc, "test")),
+            ("LaTeX", eomgen::emit::latex::latex(&doc, &latex_options)),
+        ] {
+            for bad in ["sin(-", "cos(-", "\\sin\\left(-", "\\cos\\left(-", "(-lam).sin()", "(-lam).cos()"] {
+                assert!(!text.contains(bad), "{form:?} {what}: `{bad}` in the output");
+            }
+        }
+        // The planted zero sum vanishes: e2 and k2 occur nowhere.
+        let mut all: Vec<&Atom> = d.eom.mass_matrix.iter().flatten().chain(&d.eom.h).collect();
+        all.push(&d.energies.potential);
+        all.extend(d.kinematics.bodies.iter().flat_map(|b| b.point.position.iter()));
+        all.extend(d.intermediates.iter().map(|(_, a)| a));
+        for a in all {
+            assert!(!eomgen::cas::contains(a, "e2") && !eomgen::cas::contains(a, "k2"), "{form:?}: {a}");
+        }
+        // M and h against the matrix frame's, at random states.
+        for _ in 0..4 {
+            let env = random_state(&sandwich, &mut rng);
+            let ei = with_intermediates(&d, env.clone());
+            for r in 0..2 {
+                for c in 0..2 {
+                    let (a, b) = (&reference.eom.mass_matrix[r][c], &d.eom.mass_matrix[r][c]);
+                    compare(&format!("{form:?} M[{r}][{c}]"), a, b, &env, &ei);
+                }
+                compare(&format!("{form:?} h[{r}]"), &reference.eom.h[r], &d.eom.h[r], &env, &ei);
+            }
+        }
+    }
+}
