@@ -9,7 +9,7 @@
 //!   compared with the tree's own value (1e-12);
 //! - signs out of trigonometric arguments (issue 24): the normal form, `cas::parity` of
 //!   raw atoms and the simplifier keep the value (1e-12), print no `sin(-` or `cos(-`
-//!   and are fixed points.
+//!   and are fixed points of `cas::parity`.
 //!
 //! The trees contain what the derivation makes and what broke the printers before:
 //! `Mul(-1, Add)`, nested negations, fractions of sums, powers of negative bases,

@@ -9,7 +9,7 @@
 set -eu
 cd "$(dirname "$0")/../.."
 cargo build --release --quiet --bin eomgen --example generate
-LOCK=/tmp/eomgen-symbolica.lock
+LOCK=${EOMGEN_LOCK:-/tmp/eomgen-symbolica.lock}
 OUT=${TMPDIR:-/tmp}/eomgen-spatial-bench
 mkdir -p "$OUT"
 SIZES=${*:-4 6 10 20}

@@ -62,10 +62,12 @@ fn cached(x: &Atom) -> bool {
 /// sum, another atom than `-a + b`, so `sin` of the one would not cancel `sin` of the
 /// other.
 pub(super) fn minus(x: &Atom) -> Atom {
-    match x.as_view() {
+    let m = match x.as_view() {
         AtomView::Add(s) => super::sum(s.iter().map(|t| -t.to_owned()).collect()),
         _ => -x,
-    }
+    };
+    // −(2*(a + b)) is −2*(a + b), another product of a number and a sum.
+    distributed(&m).unwrap_or(m)
 }
 
 /// The argument with every number times a sum multiplied out (`-(a - b)` as
@@ -142,10 +144,10 @@ fn walk(v: AtomView<'_>) -> Option<Atom> {
                 let x = new.into_iter().next().flatten();
                 let changed = x.is_some();
                 let x = x.unwrap_or_else(|| args[0].to_owned());
-                // The argument's sign, its products of numbers and sums, and shifts by
-                // π/2 (`cos(pi - x) = -cos(x)`) as at construction, so that the result is
-                // what `to_atom` builds from its printed form.
-                if !(changed || negative(&x) || distributed(&x).is_some() || x.contains_symbol(Symbol::PI)) {
+                // The argument's sign and its products of numbers and sums as at
+                // construction (where also the shifts by π/2 apply: `cos(pi - x)` is
+                // left as it is, `cos(x - pi)` becomes `-cos(x)`).
+                if !(changed || negative(&x) || distributed(&x).is_some()) {
                     return None;
                 }
                 let t = super::trig(s == Symbol::SIN, &x);
