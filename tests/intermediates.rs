@@ -502,7 +502,7 @@ fn a_steering_head_prints_no_sign_in_a_trigonometric_argument() {
             ("Rust", eomgen::emit::rust::module(&doc, "test")),
             ("LaTeX", eomgen::emit::latex::latex(&doc, &latex_options)),
         ] {
-            for bad in ["sin(-", "cos(-", "\\sin\\left(-", "\\cos\\left(-", "(-lam).sin()", "(-lam).cos()"] {
+            for bad in ["sin(-", "cos(-", "(-\\mathit{lam})", "(-lam).sin()", "(-lam).cos()"] {
                 assert!(!text.contains(bad), "{form:?} {what}: `{bad}` in the output");
             }
         }

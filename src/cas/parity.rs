@@ -129,7 +129,43 @@ fn leads_negative(e: &Expr) -> bool {
 /// substitution, which can make `sin(q1 - q2)` into `sin(-q2)`), each as `to_atom`
 /// would build it; `a` itself, not rebuilt, where there is none.
 pub fn parity(a: &Atom) -> Atom {
+    // A read-only look first: most atoms have nothing to rewrite, and the walk that
+    // rebuilds allocates at every node.
+    if !needs(a.as_view()) {
+        return a.clone();
+    }
     walk(a.as_view()).unwrap_or_else(|| a.clone())
+}
+
+/// Whether [`walk`] would rewrite something.
+fn needs(v: AtomView<'_>) -> bool {
+    match v {
+        AtomView::Num(_) | AtomView::Var(_) => false,
+        AtomView::Fun(f) => {
+            let s = f.get_symbol();
+            if (s == Symbol::SIN || s == Symbol::COS) && f.iter().next().is_some_and(|x| needs_sign(x)) {
+                return true;
+            }
+            f.iter().any(needs)
+        }
+        AtomView::Pow(p) => {
+            let (b, e) = p.get_base_exp();
+            needs(b) || needs(e)
+        }
+        AtomView::Mul(m) => m.iter().any(needs),
+        AtomView::Add(s) => s.iter().any(needs),
+    }
+}
+
+/// Whether a sine's or cosine's argument is negative or has a number times a sum.
+fn needs_sign(x: AtomView<'_>) -> bool {
+    match x {
+        AtomView::Var(_) | AtomView::Fun(_) => false,
+        _ => {
+            let x = x.to_owned();
+            negative(&x) || distributed(&x).is_some()
+        }
+    }
 }
 
 /// The rewritten subtree, `None` if it is unchanged.
