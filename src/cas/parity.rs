@@ -207,7 +207,7 @@ fn walk(v: AtomView<'_>) -> Option<Atom> {
             Some(nb.unwrap_or_else(|| b.to_owned()).pow(ne.unwrap_or_else(|| e.to_owned())))
         }
         AtomView::Mul(m) => rebuild(m.iter(), |parts| parts.into_iter().fold(Atom::num(1), |acc, x| acc * x)),
-        AtomView::Add(s) => rebuild(s.iter(), |parts| super::sum(parts)),
+        AtomView::Add(s) => rebuild(s.iter(), super::sum),
     }
 }
 
