@@ -263,7 +263,7 @@ fn trig(sine: bool, a: &Atom) -> Atom {
 }
 
 /// The argument of a sine or cosine without its sign: (−x, true) for a negative x
-/// (canonical sign, see [`parity`]), else (x, false). So sin x = ±sin(first), cos x =
+/// (canonical sign, see `parity`), else (x, false). So sin x = ±sin(first), cos x =
 /// cos(first).
 pub fn unsigned(x: &Atom) -> (Atom, bool) {
     if parity::negative(x) {
@@ -273,7 +273,7 @@ pub fn unsigned(x: &Atom) -> (Atom, bool) {
     }
 }
 
-/// sin x or cos x with the parity applied where x is negative (see [`parity`]).
+/// sin x or cos x with the parity applied where x is negative (see `parity`).
 fn odd_even(sine: bool, x: &Atom) -> Atom {
     match (parity::negative(x), sine) {
         (false, true) => x.sin(),
@@ -473,7 +473,7 @@ pub fn is_trivial(a: &Atom) -> bool {
 
 /// Substitutes symbols by atoms from a table (for long substitution lists used often).
 /// A sine or cosine whose argument the substitution made negative takes the sign out
-/// ([`parity`]), as [`subs`] does.
+/// (`parity`), as [`subs`] does.
 pub fn subs_table(a: &Atom, map: &HashMap<Symbol, Atom>) -> Atom {
     parity(&a.replace_map(|v, _ctx, out| {
         if let AtomView::Var(x) = v {
@@ -485,7 +485,7 @@ pub fn subs_table(a: &Atom, map: &HashMap<Symbol, Atom>) -> Atom {
 }
 
 /// Substitutes symbols by atoms, all at once; a sine or cosine whose argument the
-/// substitution made negative (`sin(q1 - q2)` at q1 = 0) takes the sign out ([`parity`]).
+/// substitution made negative (`sin(q1 - q2)` at q1 = 0) takes the sign out (`parity`).
 pub fn subs(a: &Atom, pairs: &[(String, Atom)]) -> Atom {
     if pairs.is_empty() {
         return a.clone();
@@ -689,7 +689,7 @@ mod tests {
     }
 
     /// A substitution that makes an argument negative (sin(q1 - q2) at q1 = 0) takes the
-    /// sign out too; so does [`parity`] on an atom built with Symbolica's own sine.
+    /// sign out too; so does `parity` on an atom built with Symbolica's own sine.
     #[test]
     fn substitutions_and_raw_atoms_take_the_sign_out() {
         let a = to_atom(&parse("sin(q1 - q2) + cos(q1 - q2)*x").unwrap());
