@@ -300,3 +300,34 @@ fn simulate_is_self_stable_at_5_m_per_s_and_weaves_at_3() {
         }
     }
 }
+
+/// `--frf` of a nonholonomic model (the first-order route, H = C_z (iΩI − A)⁻¹ B): from
+/// the roll and steer torques to the roll and steer angles it equals the benchmark's
+/// transfer matrix (g K0 + v² K2 − Ω² M + iΩ v C1)⁻¹ from the published matrices, at
+/// v = 5 m/s over 0.05–20 Hz (1e-10 per entry, relative to the largest in its row).
+#[test]
+fn the_frequency_response_equals_the_benchmark_transfer_matrix() {
+    use nalgebra::Complex;
+    let d = derive(bicycle());
+    let plant = eomgen::frf::plant(&d, &eomgen::frf::Excitation::Force).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(plant.inputs, ["T_phi", "T_delta"]);
+    let rows: Vec<usize> =
+        ["phi", "delta"].iter().map(|n| plant.outputs.iter().position(|o| o == n).expect("an output")).collect();
+    let (v, g) = (5.0, 9.81);
+    for k in 0..40 {
+        let hz = 0.05 * (400f64).powf(k as f64 / 39.0);
+        let omega = 2.0 * std::f64::consts::PI * hz;
+        let ours = plant.response(omega).expect("regular");
+        let z = nalgebra::Matrix2::from_fn(|i, j| {
+            Complex::new(g * K0[i][j] + v * v * K2[i][j] - omega * omega * M0[i][j], omega * v * C1[i][j])
+        });
+        let h = z.try_inverse().expect("regular");
+        for (a, &r) in rows.iter().enumerate() {
+            let scale = (0..2).map(|b| h[(a, b)].norm()).fold(0.0, f64::max);
+            for b in 0..2 {
+                let err = (ours[(r, b)] - h[(a, b)]).norm() / scale;
+                assert!(err < 1e-10, "{hz} Hz: H[{a}][{b}] = {}, benchmark {}", ours[(r, b)], h[(a, b)]);
+            }
+        }
+    }
+}
