@@ -126,6 +126,39 @@ fn potential(m: &Model, k: &Kinematics) -> Atom {
     simplify(&v)
 }
 
+/// The wheel of a force placed from a rolling wheel's contact point.
+pub(crate) fn contact_wheel(m: &Model, p: &crate::model::Placement) -> Option<usize> {
+    match p.from {
+        Some(crate::model::Site::Point(c)) => m.contact_of(c).map(|r| r.body),
+        _ => None,
+    }
+}
+
+/// ∂v/∂q̇ of the wheel's material point at `p` (a force at the contact acts on the wheel,
+/// whose point there is at rest, not on the contact point moving along the rim):
+/// J_C + J_R × (r_p − r_C), 3×f.
+fn material_jacobian(
+    m: &Model,
+    k: &Kinematics,
+    wheel: usize,
+    p: &crate::model::Placement,
+) -> crate::kinematics::Matrix {
+    let b = &k.bodies[wheel];
+    let r = b.rotation.as_ref().expect("validated: a wheel has a frame");
+    let at = m.flatten(p).map(|x| cas::to_atom(&x));
+    let arm: V3 = std::array::from_fn(|i| cas::expand(&(&at[i] - &b.point.position[i])));
+    let f = k.symbols.dof();
+    let mut jac = b.point.jacobian.clone();
+    for c in 0..f {
+        let w: V3 = std::array::from_fn(|i| r.jacobian[i][c].clone());
+        let turn = crate::linalg::cross(&w, &arm);
+        for i in 0..3 {
+            jac[i][c] = cas::expand(&(&jac[i][c] + &turn[i]));
+        }
+    }
+    jac
+}
+
 fn generalized_forces(m: &Model, k: &Kinematics) -> Vec<Atom> {
     let s = &k.symbols;
     let mut q: Vec<Atom> = match &m.generalized_forces {
@@ -136,7 +169,10 @@ fn generalized_forces(m: &Model, k: &Kinematics) -> Vec<Atom> {
         let force: V3 = f.force.clone().map(|x| cas::to_atom(&x));
         let jac = match &f.at {
             Application::Body(b) => k.bodies[*b].point.jacobian.clone(),
-            Application::Point(p) => kinematics::point(s, &m.flatten(p).map(|x| cas::to_atom(&x))).jacobian,
+            Application::Point(p) => match contact_wheel(m, p) {
+                Some(wheel) => material_jacobian(m, k, wheel, p),
+                None => kinematics::point(s, &m.flatten(p).map(|x| cas::to_atom(&x))).jacobian,
+            },
         };
         for (c, qc) in q.iter_mut().enumerate() {
             *qc = &*qc + (0..3).fold(Atom::new(), |acc, i| acc + &jac[i][c] * &force[i]);

@@ -331,3 +331,100 @@ fn the_frequency_response_equals_the_benchmark_transfer_matrix() {
         }
     }
 }
+
+/// The contact points are points of the model (issue 24): the front one lies on the
+/// ground, on the rim (|P − C| = r_F) and in the wheel's plane ((P − C)·e_y = 0) at
+/// consistent states; and a force there acts on the wheel's material point at the
+/// contact, which does not move (no slip, contact kept): it does no virtual work on any
+/// admissible motion, so its reduced generalized forces vanish, while the same force at
+/// the front hub drives the bicycle. The force at the moving contact point itself
+/// (∂P/∂q) would decelerate a rolling wheel.
+#[test]
+fn a_force_at_a_contact_point_does_no_work_on_the_rolling_bicycle() {
+    let with_force = |at: &str| {
+        let mut j: Value =
+            serde_json::from_str(&std::fs::read_to_string(path("examples/constrained/bicycle.json")).unwrap()).unwrap();
+        j["inputs"].as_array_mut().unwrap().extend(["Fx", "Fy", "Fz"].map(Value::from));
+        j["forces"] = serde_json::json!([{"force": ["Fx", "Fy", "Fz"], "point": at}]);
+        j["frames_of_interest"] = serde_json::json!({
+            "ground": {"frame": "W", "point": "front_ground"}, "hub": {"frame": "W", "point": "front_hub"}
+        });
+        j.as_object_mut().unwrap().remove("linearize");
+        derive(eomgen::model::from_str(&j.to_string()).unwrap_or_else(|e| panic!("{e}")))
+    };
+    let (contact, hub) = (with_force("front_ground"), with_force("front_hub"));
+    let mut rng_state = 0x2545F4914F6CDD1Du64;
+    let mut uniform = |lo: f64, hi: f64| {
+        rng_state ^= rng_state << 13;
+        rng_state ^= rng_state >> 7;
+        rng_state ^= rng_state << 17;
+        lo + (hi - lo) * (rng_state >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let d = &contact;
+    let f = d.model.coordinates.len();
+    let idx = |n: &str| d.model.coordinates.iter().position(|q| q == n).unwrap();
+    let r = d.constraints.as_ref().unwrap();
+    let mut outputs: Vec<Atom> = Vec::new();
+    for foi in &d.kinematics.frames_of_interest {
+        outputs.extend(foi.position.iter().cloned());
+        outputs.extend((0..3).map(|i| foi.rotation[i][1].clone()));
+    }
+    outputs.extend(r.q.iter().cloned());
+    let at_contact = Evaluator::new(d, &outputs).unwrap();
+    let at_hub = Evaluator::new(&hub, &hub.constraints.as_ref().unwrap().q).unwrap();
+    let layout = &at_contact.layout;
+    let mut largest_hub = 0f64;
+    for _ in 0..4 {
+        let mut z = vec![0.0; 2 * f];
+        let mut given = vec![false; 2 * f];
+        for (n, lo, hi) in
+            [("x", -2.0, 2.0), ("y", -2.0, 2.0), ("psi", -3.0, 3.0), ("phi", -0.4, 0.4), ("delta", -0.6, 0.6)]
+        {
+            z[idx(n)] = uniform(lo, hi);
+            given[idx(n)] = true;
+        }
+        for n in ["thR", "thF"] {
+            z[idx(n)] = uniform(-3.0, 3.0);
+            given[idx(n)] = true;
+        }
+        for &i in &r.independent_index {
+            z[f + i] = uniform(-2.0, 2.0);
+            given[f + i] = true;
+        }
+        let (z, _) = eomgen::simulate::consistent_initial(d, &z, &given).unwrap_or_else(|e| panic!("{e}"));
+        let mut slots = layout.defaults(&d.model);
+        for i in 0..f {
+            slots[layout.q(i)] = z[i];
+            slots[layout.qd(i)] = z[f + i];
+        }
+        for k in 0..d.model.inputs.len() {
+            slots[layout.u(k)] = uniform(-50.0, 50.0);
+        }
+        let v = at_contact.values(&slots);
+        let (p, e, c) = (
+            DVector::from_column_slice(&v[0..3]),
+            DVector::from_column_slice(&v[3..6]),
+            DVector::from_column_slice(&v[6..9]),
+        );
+        let arm = &p - &c;
+        assert!(p[2].abs() < 1e-12, "the contact point is {p}, off the ground");
+        assert!((arm.norm() - 0.35).abs() < 1e-12 && arm.dot(&e).abs() < 1e-12, "P − C = {arm}, axis {e}");
+        // The inputs' own terms: the torques T_phi, T_delta, with F set to zero.
+        let mut no_force = slots.clone();
+        for n in ["Fx", "Fy", "Fz"] {
+            no_force[layout.slot(n).unwrap()] = 0.0;
+        }
+        let v0 = at_contact.values(&no_force);
+        for k in 12..v.len() {
+            assert!(
+                (v[k] - v0[k]).abs() < 1e-9,
+                "Q_r[{}] changes by {:e} with a force at the contact",
+                k - 12,
+                v[k] - v0[k]
+            );
+        }
+        let (h, h0) = (at_hub.values(&slots), at_hub.values(&no_force));
+        largest_hub = h.iter().zip(&h0).map(|(a, b)| (a - b).abs()).fold(largest_hub, f64::max);
+    }
+    assert!(largest_hub > 1.0, "the same force at the hub drives the bicycle: {largest_hub}");
+}

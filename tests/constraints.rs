@@ -1467,3 +1467,120 @@ fn dependent_must_be_auto_or_a_list() {
     let e = error(&plane(r#"{"holonomic": ["x - l", "y"], "dependent": "auto"}"#, ""));
     assert!(e.contains("`constraints.dependent`: the 2 constraint rows leave no independent velocity"), "{e}");
 }
+
+/// SymPy's rolling disc with `rolling` and its contact point named `cP` (issue 24):
+/// a force [Fx, Fy, Fz] at cP and a frame of interest there.
+fn disc_with_contact(force_at: serde_json::Value, wheel_point: Option<[f64; 3]>) -> Model {
+    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("examples/constrained/rolling_disc.json");
+    let mut j: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(p).unwrap()).unwrap();
+    j["inputs"] = serde_json::json!(["Fx", "Fy", "Fz"]);
+    j["constraints"] = serde_json::json!({
+        "rolling": [{"body": "disc", "axis": "y", "radius": "r", "contact": "cP"}], "dependent": ["x_dot", "y_dot"]
+    });
+    j["frames_of_interest"] = serde_json::json!({"ground": {"frame": "L", "point": "cP"}});
+    if let Some(o) = wheel_point {
+        let offset: Vec<String> = o.iter().map(|x| format!("{x:.17e}")).collect();
+        j["points"]["fixed_in_disc"] = serde_json::json!({"from": "disc", "in": "R", "offset": offset});
+    }
+    j["forces"] = serde_json::json!([{"force": ["Fx", "Fy", "Fz"], "point": force_at}]);
+    model::from_str(&j.to_string()).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// R = z(q1) x(q2) y(q3) of the disc, A_IR, by hand.
+fn disc_rotation(q1: f64, q2: f64, q3: f64) -> nalgebra::Matrix3<f64> {
+    use nalgebra::{Rotation3, Vector3};
+    let z = Rotation3::from_axis_angle(&Vector3::z_axis(), q1);
+    let x = Rotation3::from_axis_angle(&Vector3::x_axis(), q2);
+    let y = Rotation3::from_axis_angle(&Vector3::y_axis(), q3);
+    (z * x * y).into_inner()
+}
+
+/// The contact point of a `rolling` wheel is a point of the model: on SymPy's rolling
+/// disc it is (x, y, 0) at every state (the disc is placed from it by hand), on both
+/// routes; a force there does the virtual work of the disc's material point at the
+/// contact (v_S + ω × (P − S)), not of the moving contact point: its generalized forces
+/// equal those of the same force at a point fixed in the disc that is at the contact at
+/// that state (placed by hand from the description's r_S and A_IR).
+#[test]
+fn the_contact_point_is_a_point_of_the_model_and_forces_act_on_the_wheel_there() {
+    use eomgen::evaluator::Evaluator;
+    let mut rng = Rng::new(24);
+    for _ in 0..3 {
+        let (x, y, q1, q2, q3) = (
+            rng.uniform(-1.0, 1.0),
+            rng.uniform(-1.0, 1.0),
+            rng.uniform(-3.0, 3.0),
+            rng.uniform(-1.2, 1.2),
+            rng.uniform(-3.0, 3.0),
+        );
+        let r = 0.5;
+        let centre = nalgebra::Vector3::new(x + r * q1.sin() * q2.sin(), y - r * q1.cos() * q2.sin(), r * q2.cos());
+        let arm = disc_rotation(q1, q2, q3).transpose() * (nalgebra::Vector3::new(x, y, 0.0) - centre);
+        let fixed = eomgen::derive(
+            disc_with_contact(serde_json::json!("fixed_in_disc"), Some([arm[0], arm[1], arm[2]])),
+            &Default::default(),
+        )
+        .unwrap();
+        let expected = Evaluator::new(&fixed, &fixed.eom.q).unwrap();
+        for form in [eomgen::Form::Expanded, eomgen::Form::Intermediates] {
+            let d = eomgen::derive(
+                disc_with_contact(serde_json::json!("cP"), None),
+                &eomgen::Options { form, ..Default::default() },
+            )
+            .unwrap();
+            let foi = &d.kinematics.frames_of_interest[0];
+            let mut outputs: Vec<Atom> = foi.position.to_vec();
+            outputs.extend(d.eom.q.iter().cloned());
+            let got = Evaluator::new(&d, &outputs).unwrap();
+            let layout = &got.layout;
+            let mut slots = layout.defaults(&d.model);
+            for (i, v) in [x, y, q1, q2, q3].into_iter().enumerate() {
+                slots[layout.q(i)] = v;
+                slots[layout.qd(i)] = rng.uniform(-1.0, 1.0);
+            }
+            for k in 0..3 {
+                slots[layout.u(k)] = rng.uniform(-2.0, 2.0);
+            }
+            let v = got.values(&slots);
+            for (k, want) in [x, y, 0.0].into_iter().enumerate() {
+                assert!(close(v[k], want, 1e-12), "{form:?}: contact component {k}: {} against {want}", v[k]);
+            }
+            let q = expected.values(&slots);
+            for (k, (a, b)) in v[3..].iter().zip(&q).enumerate() {
+                assert!(
+                    close(*a, *b, 1e-12),
+                    "{form:?}: Q[{k}] with the force at cP {a}, at the disc's point there {b}"
+                );
+            }
+        }
+    }
+}
+
+/// What reads the contact point's own velocity is refused, each at its field.
+#[test]
+fn contact_point_errors_name_their_fields() {
+    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("examples/constrained/rolling_disc.json");
+    let base: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(p).unwrap()).unwrap();
+    let with = |edit: &dyn Fn(&mut serde_json::Value)| {
+        let mut j = base.clone();
+        j["constraints"] = serde_json::json!({
+            "rolling": [{"body": "disc", "axis": "y", "radius": "r", "contact": "cP"}], "dependent": ["x_dot", "y_dot"]
+        });
+        edit(&mut j);
+        model::from_str(&j.to_string()).map(|_| ()).unwrap_err().to_string()
+    };
+    let e = with(&|j| j["constraints"]["rolling"][0]["contact"] = serde_json::json!("contact"));
+    assert!(e.contains("`constraints.rolling[0].contact`: the contact point `contact` is named like a point"), "{e}");
+    let e = with(&|j| j["constraints"]["rolling"][0]["contact"] = serde_json::json!("disc"));
+    assert!(e.contains("`constraints.rolling[0].contact`: the contact point `disc` is named like a body"), "{e}");
+    let e = with(&|j| {
+        j["constraints"]["velocity"] = serde_json::json!([{"point": "cP", "direction": ["1", "0", "0"]}]);
+        j["constraints"]["dependent"] = serde_json::json!(["x_dot", "y_dot", "q1_dot"]);
+    });
+    assert!(e.contains("`constraints.velocity[0].point`: `cP` is the contact point of a rolling wheel"), "{e}");
+    let e = with(&|j| {
+        j["frames_of_interest"] =
+            serde_json::json!({"ground": {"frame": "L", "point": "cP", "wrench": ["1", "0", "0", "0", "0", "0"]}})
+    });
+    assert!(e.contains("`frames_of_interest.ground.wrench`: a wrench at the contact point `cP`"), "{e}");
+}

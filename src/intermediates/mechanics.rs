@@ -309,6 +309,91 @@ impl Engine<'_> {
         let a = self.bind3(a, &format!("aS_{name}"));
         PointQ { r, j, jt, a }
     }
+
+    /// The contact point P = C + arm(e) of the rolling wheel of point `p`, e = A_IK
+    /// e_axis, on the list: the arm's entries are those of the rolling rows
+    /// (`constraints::rows`), P's own (geometric) velocity and bias by the list's chain
+    /// rule.
+    fn contact(&mut self, p: usize, frames: &[FrameQ], sites: &Sites) -> PointQ {
+        let m = self.m;
+        let r = m.contact_of(p).expect("a contact point");
+        let name = m.points[p].name.clone();
+        let centre = sites.get(Site::Body(r.body)).clone();
+        let fr = &frames[m.bodies[r.body].frame.expect("validated: a wheel has a frame")];
+        let arm = self.contact_arm(r, fr);
+        let s = self.s.clone();
+        let f = s.dof();
+        let position = self.bind3(add3(&centre.r, &arm), &format!("r_{name}"));
+        let mut j = Vec::with_capacity(f);
+        let mut rate: V3 = zero3();
+        for col in 0..f {
+            let v = self.tape.var(&s.q[col]);
+            let da: V3 = std::array::from_fn(|k| self.tape.diff(&arm[k], v));
+            rate = add3(&rate, &scale3(&da, &cas::var(&s.qd[col])));
+            j.push(self.bind3(add3(&centre.j[col], &da), &format!("J_{name}_{}", s.q[col])));
+        }
+        let tv = self.tape.var(&s.t);
+        let dat: V3 = std::array::from_fn(|k| self.tape.diff(&arm[k], tv));
+        rate = add3(&rate, &dat);
+        let jt = self.bind3(add3(&centre.jt, &dat), &format!("vt_{name}"));
+        // d/dt of the arm's rate at q̈ = 0 (its entries hold q and t only).
+        let bias: V3 = std::array::from_fn(|k| {
+            let mut terms = vec![self.tape.diff(&rate[k], tv)];
+            for col in 0..f {
+                let v = self.tape.var(&s.q[col]);
+                terms.push(self.tape.diff(&rate[k], v) * cas::var(&s.qd[col]));
+            }
+            cas::sum(terms)
+        });
+        let a = self.bind3(add3(&centre.a, &bias), &format!("aS_{name}"));
+        PointQ { r: position, j, jt, a }
+    }
+
+    /// P − C = −R u/|u| − ρ n, u = n − s e, s = n·e, inertial components, named as the
+    /// rolling rows name them.
+    fn contact_arm(&mut self, r: &crate::model::Rolling, fr: &FrameQ) -> V3 {
+        use symbolica::atom::AtomCore;
+        let body = &self.m.bodies[r.body].name;
+        let normal: V3 = r.normal.clone().map(|e| cas::to_atom(&e));
+        let length = dot(&normal, &normal);
+        let n: V3 = if length == Atom::num(1) {
+            normal
+        } else {
+            let inv = length.pow(Atom::num((-1, 2)));
+            scale3(&normal, &inv)
+        };
+        let e: V3 = std::array::from_fn(|i| fr.a[i][r.axis.index()].clone());
+        let sn = self.tape.bind(cas::expand(&dot(&n, &e)), &format!("s_{body}"));
+        let width = self.tape.bind((Atom::num(1) - &sn * &sn).pow(Atom::num((1, 2))), &format!("w_{body}"));
+        let (radius, tube) = (cas::to_atom(&r.radius), cas::to_atom(&r.tube));
+        let inv_width = Atom::num(1) / &width;
+        std::array::from_fn(|k| {
+            let u = &n[k] - &sn * &e[k];
+            let x = -(&radius * &inv_width * &u) - &tube * &n[k];
+            self.tape.bind(cas::expand(&x), &format!("P{}_{body}", XYZ[k]))
+        })
+    }
+
+    /// The wheel's material point at a force's placement from a contact point:
+    /// the point's position, with the Jacobian J_C + J_R × (r − r_C) of the point fixed
+    /// in the wheel that is there (it does not move along the rim).
+    fn material(&mut self, p: &Placement, frames: &[FrameQ], sites: &Sites, name: &str) -> PointQ {
+        let m = self.m;
+        let Some(Site::Point(c)) = p.from else { unreachable!("a placement from a contact point") };
+        let wheel = m.contact_of(c).expect("a contact point").body;
+        let at = if p.offset.iter().all(Expr::is_zero) {
+            sites.get(Site::Point(c)).clone()
+        } else {
+            self.place(p, frames, sites, name)
+        };
+        let centre = sites.get(Site::Body(wheel)).clone();
+        let fr = &frames[m.bodies[wheel].frame.expect("validated: a wheel has a frame")];
+        let d: V3 = std::array::from_fn(|k| &at.r[k] - &centre.r[k]);
+        let f = self.s.dof();
+        let j = (0..f).map(|col| add3(&centre.j[col], &cross(&fr.jr_i[col], &d))).collect();
+        let jt = add3(&centre.jt, &cross(&fr.wt_i, &d));
+        PointQ { r: at.r, j, jt, a: zero3() }
+    }
 }
 
 /// Eᵀ (child to parent components) of the elementary rotation with cosine `c` and sine `s`.
@@ -360,7 +445,10 @@ pub fn derive(m: &Model, k_matrix: bool) -> Output {
     let mut sites = Sites { points: vec![None; m.points.len()], bodies: vec![None; m.bodies.len()] };
     for &site in &m.placement_order {
         let name = m.site_name(site).to_string();
-        let q = e.place(m.site_placement(site), &frames, &sites, &name);
+        let q = match site {
+            Site::Point(i) if m.contact_of(i).is_some() => e.contact(i, &frames, &sites),
+            _ => e.place(m.site_placement(site), &frames, &sites, &name),
+        };
         match site {
             Site::Point(i) => sites.points[i] = Some(q),
             Site::Body(i) => sites.bodies[i] = Some(q),
@@ -385,6 +473,9 @@ pub fn derive(m: &Model, k_matrix: bool) -> Output {
         .enumerate()
         .map(|(i, force)| match &force.at {
             Application::Body(_) => None,
+            Application::Point(p) if crate::energy::contact_wheel(m, p).is_some() => {
+                Some(e.material(p, &frames, &sites, &format!("F{}", i + 1)))
+            }
             Application::Point(Placement { from: Some(site), frame: _, offset })
                 if offset.iter().all(Expr::is_zero) =>
             {

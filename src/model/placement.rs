@@ -66,6 +66,12 @@ impl Model {
         }
     }
 
+    /// The `rolling` entry whose contact point (`contact`) is the point `p`.
+    pub fn contact_of(&self, p: usize) -> Option<&super::Rolling> {
+        let name = &self.points[p].name;
+        self.constraints.as_ref()?.rolling.iter().find(|r| r.contact.as_deref() == Some(name.as_str()))
+    }
+
     /// The placement of a site.
     pub fn site_placement(&self, s: Site) -> &Placement {
         match s {

@@ -3,6 +3,7 @@
 
 mod bodies;
 mod constraints;
+mod contacts;
 mod frames;
 mod interest;
 mod positions;
@@ -74,8 +75,11 @@ impl Builder {
         let frame_names: Vec<&str> = frames.iter().map(|fr| fr.name.as_str()).collect();
         let raw_points = self.points(&f, &frame_names);
         let (mut bodies, raw_bodies) = self.bodies(&f, &frame_names);
-        let point_names: Vec<String> = raw_points.iter().map(|(n, _)| n.clone()).collect();
-        let (points, placement_order) = self.resolve_positions(raw_points, &mut bodies, raw_bodies);
+        let mut point_names: Vec<String> = raw_points.iter().map(|(n, _)| n.clone()).collect();
+        let (mut points, mut placement_order) = self.resolve_positions(raw_points, &mut bodies, raw_bodies);
+        let first_contact = points.len();
+        let contacts = self.contact_points(&f, &bodies, &mut points, &mut placement_order);
+        point_names.extend(points[first_contact..].iter().map(|p| p.name.clone()));
         self.check_inertia_frames(&frames, &bodies, &coordinates);
         let body_names: Vec<String> = bodies.iter().map(|b| b.name.clone()).collect();
         let lookup = Lookup { points: &point_names, bodies: &body_names };
@@ -91,7 +95,7 @@ impl Builder {
         let constraints = self.constraints(&f, &coordinates, &lookup, &frame_names, &bodies);
         let frames_of_interest = self.frames_of_interest(&f, &frame_names, &lookup);
         let limits = self.limits(&f, &coordinates);
-        Some(Model {
+        let mut m = Model {
             name: name?,
             description,
             time: self.time.clone(),
@@ -115,7 +119,9 @@ impl Builder {
             constraints,
             frames_of_interest,
             limits,
-        })
+        };
+        self.place_contacts(&mut m, &contacts);
+        Some(m)
     }
 
     pub(super) fn ex(&mut self, j: &Json, path: &str, scope: Scope) -> Option<Expr> {
