@@ -1584,3 +1584,37 @@ fn contact_point_errors_name_their_fields() {
     });
     assert!(e.contains("`frames_of_interest.ground.wrench`: a wrench at the contact point `cP`"), "{e}");
 }
+
+/// Issue 24's gap: with nonholonomic rows the tangent W = −Φ_{q,d}⁻¹ Φ_{q,s} at the
+/// reference came by adj/det; beyond two holonomic dependent coordinates it is
+/// eliminated on named entries. A Chaplygin sleigh (knife edge) carrying three sliders
+/// held by three coupled holonomic rows, linearized at rest: the linear model on
+/// intermediates equals the expanded route's (adj/det) in value.
+#[test]
+fn a_tangent_beyond_two_dependent_coordinates_is_eliminated_on_entries() {
+    let m = common::model(
+        r#"{"name": "sleigh_with_sliders", "coordinates": ["x", "y", "th", "a", "b", "c"],
+            "parameters": {"m": 2.0, "J": 0.3, "L": 0.4, "k": 1.5, "ma": 0.7, "mb": 0.5, "mc": 0.9,
+                           "p1": 0.3, "p2": 0.2, "p3": 0.1},
+            "inputs": ["F"],
+            "frames": {"K": {"rotation": [["z", "th"]]}},
+            "points": {"edge": {"from": "body", "in": "K", "offset": ["L", "0", "0"]}},
+            "bodies": [{"name": "body", "mass": "m", "position": ["x", "y", "0"], "frame": "K",
+                        "inertia": [["J", "0", "0"], ["0", "J", "0"], ["0", "0", "J"]]},
+                       {"name": "pa", "mass": "ma", "position": ["a", "0", "1"]},
+                       {"name": "pb", "mass": "mb", "position": ["0", "b", "1"]},
+                       {"name": "pc", "mass": "mc", "position": ["c", "c", "2"]}],
+            "potential": ["1/2*k*(x^2 + 2*y^2 + 3*th^2 + a^2 + b^2 + c^2)"],
+            "forces": [{"force": ["F*cos(th)", "F*sin(th)", "0"], "body": "body"}],
+            "constraints": {"holonomic": ["a + p1*sin(b) - x", "b + p2*sin(c) - y", "c + p3*sin(a) - th"],
+                            "velocity": [{"point": "edge", "direction": ["0", "1", "0"], "in": "K"}],
+                            "dependent": ["a", "b", "c", "y_dot"]},
+            "linearize": {"point": {"x": "0", "y": "0", "th": "0", "a": "0", "b": "0", "c": "0"}}}"#,
+    );
+    let d = eomgen::derive(m.clone(), &eomgen::Options { form: eomgen::Form::Intermediates, ..Default::default() })
+        .unwrap();
+    let w = &d.linearized.as_ref().unwrap().constrained.as_ref().unwrap().tangent;
+    let named = |x: &Atom| d.intermediates.iter().any(|(n, _)| cas::contains(x, n));
+    assert!(w.iter().flatten().any(named), "W is written in named entries");
+    both_routes_agree_to(&m, &[0.1, 0.05, 0.2, 0.0, 0.0, 0.0], "sleigh with sliders", 1e-10);
+}

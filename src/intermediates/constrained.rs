@@ -311,7 +311,7 @@ fn numeric_pivots(m: &Model, tape: &Tape, dependent: &[String], a_d: &Matrix) ->
 }
 
 /// A⁻¹ by Gauss–Jordan elimination on entries, rows taken in `order`.
-fn invert(tape: &mut Tape, a: &Matrix, order: &[usize]) -> Matrix {
+pub(crate) fn invert(tape: &mut Tape, a: &Matrix, order: &[usize]) -> Matrix {
     let k = a.len();
     let mut m: Matrix = order.iter().map(|&r| a[r].clone()).collect();
     // The right-hand side is the identity with the same rows swapped.

@@ -156,14 +156,86 @@ pub fn constrained(
     let reference = Reference::named(model, tape, s, &Values { q, qd, qdd, inputs }, &mut named);
     let here = |a: &Atom| reference.value(a);
     let deriv = |a: &Atom, v: &str| reference.partial(a, v);
-    // W = T at the reference (A_d⁻¹ is already eliminated on the list); adj/det of Φ_q
-    // at the reference only with nonholonomic rows.
-    let w = linearize::constrained::tangent_of_velocity_transform(r, &here);
+    // W = T at the reference (A_d⁻¹ is already eliminated on the list); with
+    // nonholonomic rows W = −Φ_{q,d}⁻¹ Φ_{q,s} at the reference, on named entries for
+    // more than CLOSED_TANGENT dependent coordinates, else by adj/det.
+    let w = match linearize::constrained::tangent_of_velocity_transform(r, &here) {
+        Some(w) => Some(w),
+        None => tangent_on_entries(model, s, r, &here, &mut named)?,
+    };
     let mut l = linearize::constrained::derive_with(model, s, r, lin, &here, &deriv, w)?;
     drop(reference);
     numeric_residual(model, tape, &named, &mut l);
     l.time_variant |= reads_time(&l, tape, &named, &s.t);
     Ok((l, named))
+}
+
+/// Up to this many holonomic dependent coordinates, W at the reference of a model with
+/// nonholonomic rows comes by adj/det (short closed forms: the bicycle's one); above it
+/// by Gauss–Jordan elimination on named entries.
+const CLOSED_TANGENT: usize = 2;
+
+/// W = −Φ_{q,d}⁻¹ Φ_{q,s} at the reference, Φ_{q,d} eliminated on `named` with the rows
+/// a partial pivoting takes at the parameters' defaults and t = 0; `None` for small
+/// blocks (the caller's adj/det).
+fn tangent_on_entries(
+    model: &Model,
+    s: &Symbols,
+    r: &crate::constraints::Reduced,
+    here: &dyn Fn(&Atom) -> Atom,
+    named: &mut Tape,
+) -> Result<Option<Matrix>, Vec<crate::model::Problem>> {
+    let dependent = &r.holonomic_dependent;
+    let k = dependent.len();
+    if k <= CLOSED_TANGENT {
+        return Ok(None);
+    }
+    let f = s.dof();
+    let positions: Vec<usize> = (0..f).filter(|i| !dependent.contains(i)).collect();
+    let jac: Matrix = r.holonomic_jacobian.iter().map(|row| row.iter().map(here).collect()).collect();
+    let a_d: Matrix = jac.iter().map(|row| dependent.iter().map(|&j| row[j].clone()).collect()).collect();
+    let singular = || vec![linearize::constrained::singular(&s.q, dependent)];
+    let order = reference_pivots(model, named, &a_d).ok_or_else(singular)?;
+    let inv = super::constrained::invert(named, &a_d, &order);
+    let mut w = vec![vec![Atom::new(); positions.len()]; f];
+    for (c, &i) in positions.iter().enumerate() {
+        w[i][c] = Atom::num(1);
+    }
+    for (row, &d) in dependent.iter().enumerate() {
+        for (c, &i) in positions.iter().enumerate() {
+            let terms = (0..k).map(|m| -(&inv[row][m] * &jac[m][i])).collect();
+            w[d][c] = named.bind(cas::sum(terms), &format!("W_{}_{}", s.q[d], s.q[i]));
+        }
+    }
+    Ok(Some(w))
+}
+
+/// The row order of a partially pivoted elimination of `a` (entries of `named`) at the
+/// parameters' defaults and t = 0; `None` where it is singular there.
+fn reference_pivots(model: &Model, named: &Tape, a: &Matrix) -> Option<Vec<usize>> {
+    let k = a.len();
+    let entries: Vec<(String, Atom)> = named.entries().map(|(n, d)| (n.to_string(), d.clone())).collect();
+    let flat: Vec<Atom> = a.iter().flatten().cloned().collect();
+    let ev = crate::evaluator::Evaluator::for_model(model, &entries, &flat).ok()?;
+    let mut x = nalgebra::DMatrix::from_row_slice(k, k, &ev.values(&ev.layout.defaults(model)));
+    let scale = x.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let mut order: Vec<usize> = (0..k).collect();
+    for col in 0..k {
+        let p = (col..k).max_by(|&i, &j| x[(i, col)].abs().total_cmp(&x[(j, col)].abs()))?;
+        let pivot = x[(p, col)].abs();
+        if pivot.is_nan() || pivot <= 1e-12 * scale {
+            return None;
+        }
+        x.swap_rows(col, p);
+        order.swap(col, p);
+        for r in col + 1..k {
+            let factor = x[(r, col)] / x[(col, col)];
+            for c in col..k {
+                x[(r, c)] -= factor * x[(col, c)];
+            }
+        }
+    }
+    Some(order)
 }
 
 /// Whether the matrices of a linear model written in named entries depend on t through

@@ -220,7 +220,7 @@ pub fn tangent_of_velocity_transform(r: &Reduced, here: &dyn Fn(&Atom) -> Atom) 
     Some(r.t.iter().map(|row| row.iter().map(here).collect()).collect())
 }
 
-fn singular(coordinates: &[String], dependent: &[usize]) -> Problem {
+pub(crate) fn singular(coordinates: &[String], dependent: &[usize]) -> Problem {
     let names: Vec<String> = dependent.iter().map(|&d| format!("`{}`", coordinates[d])).collect();
     Problem::new(
         "constraints.dependent",
