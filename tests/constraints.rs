@@ -1583,6 +1583,13 @@ fn contact_point_errors_name_their_fields() {
             serde_json::json!({"ground": {"frame": "L", "point": "cP", "wrench": ["1", "0", "0", "0", "0", "0"]}})
     });
     assert!(e.contains("`frames_of_interest.ground.wrench`: a wrench at the contact point `cP`"), "{e}");
+    let e = with(&|j| j["points"]["above"] = serde_json::json!({"from": "cP", "offset": ["0", "0", "1"]}));
+    assert!(
+        e.contains(
+            "`points.above.from`: `cP` is the contact point of a rolling wheel, which no position is placed from"
+        ),
+        "{e}"
+    );
 }
 
 /// Issue 24's gap: with nonholonomic rows the tangent W = −Φ_{q,d}⁻¹ Φ_{q,s} at the

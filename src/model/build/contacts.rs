@@ -32,6 +32,18 @@ fn member<'a>(j: &'a Json, key: &str) -> Option<&'a Json> {
     }
 }
 
+/// The names of `constraints.rolling[i].contact` as written, unchecked.
+pub(super) fn names(f: &Fields) -> Vec<String> {
+    let Some(Json::Array(items)) = f.get("constraints").and_then(|c| member(c, "rolling")) else { return vec![] };
+    items
+        .iter()
+        .filter_map(|item| match member(item, "contact") {
+            Some(Json::String(n)) => Some(n.clone()),
+            _ => None,
+        })
+        .collect()
+}
+
 impl Builder {
     /// Adds a point for every `constraints.rolling[i].contact` to `points` (placed at
     /// the wheel's centre until [`Builder::place_contacts`] sets its offset), so that

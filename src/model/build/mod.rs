@@ -48,11 +48,15 @@ struct Builder {
     r: Reader,
     table: SymbolTable,
     time: String,
+    /// The names of `constraints.rolling[i].contact`, as written (for the error of a
+    /// position placed from one).
+    contact_names: Vec<String>,
 }
 
 /// Validates a parsed model; all problems or the model.
 pub fn build(j: &Json) -> Result<Model, Vec<Problem>> {
-    let mut b = Builder { r: Reader::default(), table: SymbolTable::default(), time: "t".into() };
+    let mut b =
+        Builder { r: Reader::default(), table: SymbolTable::default(), time: "t".into(), contact_names: Vec::new() };
     let model = b.root(j);
     match model {
         Some(m) if b.r.problems.is_empty() => Ok(m),
@@ -71,6 +75,7 @@ impl Builder {
         let (parameters, parameter_defaults) = self.parameters(&f);
         let inputs = self.names(&f, "inputs", Kind::Input);
         self.definitions(&f);
+        self.contact_names = contacts::names(&f);
         let frames = self.frames(&f);
         let frame_names: Vec<&str> = frames.iter().map(|fr| fr.name.as_str()).collect();
         let raw_points = self.points(&f, &frame_names);

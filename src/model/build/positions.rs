@@ -156,6 +156,13 @@ impl Builder {
     }
 
     fn unknown_site(&mut self, path: &str, name: &str, lookup: &Lookup) {
+        if self.contact_names.iter().any(|n| n == name) {
+            self.r.push(
+                Problem::new(path, format!("`{name}` is the contact point of a rolling wheel, which no position is placed from"))
+                    .hint("the contact point moves along the rim; place the position from the wheel's body or from a point of the wheel"),
+            );
+            return;
+        }
         let known: Vec<&str> = lookup.points.iter().chain(lookup.bodies).map(String::as_str).collect();
         let p = Problem::new(path, format!("unknown point or body `{name}`"));
         let p = match nearest(name, known.iter().copied()) {
