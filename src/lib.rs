@@ -321,9 +321,6 @@ pub fn derive_with_progress(
 
 /// [`derive()`] with every expression fully expanded.
 fn derive_expanded(model: Model, options: &Options, progress: &mut dyn FnMut(&str)) -> Result<Derivation, DeriveError> {
-    let fallback = (options.form == intermediates::Form::Intermediates).then(|| {
-        "the intermediates form needs frames of elementary rotations; a model with `small_angles` or `matrix` frames is derived fully expanded".to_string()
-    });
     progress("kinematics");
     let kinematics = kinematics::derive_with_progress(&model, &mut |what| progress(&format!("kinematics: {what}")));
     let problems = energy::check_reference_points(&model, &kinematics);
@@ -363,8 +360,7 @@ fn derive_expanded(model: Model, options: &Options, progress: &mut dyn FnMut(&st
         progress("state space");
         state_space::derive(&model, l, options.dt)
     });
-    let mut warnings = diagnostics::check(&model, &energies, &eom, linearized.as_ref());
-    warnings.extend(fallback);
+    let warnings = diagnostics::check(&model, &energies, &eom, linearized.as_ref());
     Ok(Derivation {
         model,
         kinematics,

@@ -25,18 +25,27 @@ fn with_intermediates(d: &Derivation, mut env: Env) -> Env {
 }
 
 fn compare(what: &str, a: &Atom, b: &Atom, ea: &Env, eb: &Env) {
+    compare_tol(what, a, b, ea, eb, 1e-9);
+}
+
+fn compare_tol(what: &str, a: &Atom, b: &Atom, ea: &Env, eb: &Env, tol: f64) {
     let (x, y) = (ea.num(a), eb.num(b));
-    assert_close(x, y, 1e-9, what);
+    assert_close(x, y, tol, what);
 }
 
 fn compare_all(name: &str, m: eomgen::model::Model, samples: usize) {
+    compare_all_tol(name, m, samples, 1e-9);
+}
+
+/// Both routes of `m` equal at `samples` random states (each entry within `tol`): M,
+/// h, Q, T, V, D, every body's kinematics, every frame's A_IK, ω and rotation
+/// Jacobians, every frame of interest, and the linear matrices at the reference.
+fn compare_all_tol(name: &str, m: eomgen::model::Model, samples: usize, tol: f64) {
     let e = derive(m.clone(), Form::Expanded);
     let i = derive(m.clone(), Form::Intermediates);
-    let supported = eomgen::intermediates::supports(&m);
-    if !supported {
-        assert!(i.intermediates.is_empty(), "{name}: small-angle and matrix frames are derived expanded");
-        assert!(i.warnings.iter().any(|w| w.contains("fully expanded")), "{name}: {:?}", i.warnings);
-    }
+    assert!(!i.intermediates.is_empty(), "{name}: derived on intermediates");
+    assert!(!i.warnings.iter().any(|w| w.contains("fully expanded")), "{name}: {:?}", i.warnings);
+    let compare = |what: &str, a: &Atom, b: &Atom, ea: &Env, eb: &Env| compare_tol(what, a, b, ea, eb, tol);
     let mut rng = Rng::new(7);
     let f = m.dof();
     for _ in 0..samples {
@@ -51,6 +60,36 @@ fn compare_all(name: &str, m: eomgen::model::Model, samples: usize) {
         }
         compare(&format!("{name} T"), &e.energies.kinetic, &i.energies.kinetic, &env, &ei);
         compare(&format!("{name} V"), &e.energies.potential, &i.energies.potential, &env, &ei);
+        compare(&format!("{name} D"), &e.energies.dissipation, &i.energies.dissipation, &env, &ei);
+        for (k, (fe, fi)) in e.kinematics.frames.iter().zip(&i.kinematics.frames).enumerate() {
+            for x in 0..3 {
+                let w = format!("{name} frame {k} row {x}");
+                compare(&format!("{w} omega"), &fe.omega[x], &fi.omega[x], &env, &ei);
+                compare(&format!("{w} omega_body"), &fe.omega_body[x], &fi.omega_body[x], &env, &ei);
+                let (ab, ai) = (&fe.angular_acceleration[x], &fi.angular_acceleration[x]);
+                compare(&format!("{w} alpha"), ab, ai, &env, &ei);
+                for y in 0..3 {
+                    compare(&format!("{w} A[{y}]"), &fe.a_ik[x][y], &fi.a_ik[x][y], &env, &ei);
+                }
+                for c in 0..f {
+                    compare(&format!("{w} JR[{c}]"), &fe.jacobian[x][c], &fi.jacobian[x][c], &env, &ei);
+                    let (je, ji) = (&fe.jacobian_body[x][c], &fi.jacobian_body[x][c]);
+                    compare(&format!("{w} JR_body[{c}]"), je, ji, &env, &ei);
+                }
+            }
+        }
+        for (fe, fi) in e.kinematics.frames_of_interest.iter().zip(&i.kinematics.frames_of_interest) {
+            let w = format!("{name} frame of interest {}", fe.name);
+            for x in 0..6 {
+                compare(&format!("{w} bias[{x}]"), &fe.bias[x], &fi.bias[x], &env, &ei);
+                compare(&format!("{w} bias_body[{x}]"), &fe.bias_body[x], &fi.bias_body[x], &env, &ei);
+                for c in 0..f {
+                    compare(&format!("{w} J[{x}][{c}]"), &fe.jacobian[x][c], &fi.jacobian[x][c], &env, &ei);
+                    let (je, ji) = (&fe.jacobian_body[x][c], &fi.jacobian_body[x][c]);
+                    compare(&format!("{w} J_body[{x}][{c}]"), je, ji, &env, &ei);
+                }
+            }
+        }
         for (b, (kb, ki)) in e.kinematics.bodies.iter().zip(&i.kinematics.bodies).enumerate() {
             for x in 0..3 {
                 let w = format!("{name} body {b} component {x}");
@@ -436,12 +475,9 @@ fn slides_agree_with_the_expanded_form() {
 #[test]
 fn random_mechanisms_agree_with_the_expanded_form() {
     let seed = common::mechanisms::seed(2024);
-    let mut supported = 0;
     common::mechanisms::for_each(seed ^ 0x1e7, common::mechanisms::cases(40) / 2, &mut |m| {
-        supported += usize::from(eomgen::intermediates::supports(m));
         compare_all(&m.name, m.clone(), 2);
     });
-    assert!(supported > 0, "no random mechanism takes the intermediates route");
 }
 
 /// A steering head tilted by `lam`: the rotation sandwich y(lam) z(delta) y(-lam) on a
@@ -526,5 +562,203 @@ fn a_steering_head_prints_no_sign_in_a_trigonometric_argument() {
                 compare(&format!("{form:?} h[{r}]"), &reference.eom.h[r], &d.eom.h[r], &env, &ei);
             }
         }
+    }
+}
+
+// ---------------------------------------------------------------------------------
+// Small-angle (notes 2.49) and `matrix` frames on intermediates (issue 23, item 1):
+// the definitions of the expanded route (kinematics.rs) taken through the list.
+
+/// Every test model with a `small_angles` or `matrix` frame (copied from
+/// tests/kinematics.rs, tests/placements.rs, tests/constraints.rs, tests/composition.rs
+/// and tests/fuzz.rs; no model of examples/ has one). The frames of tests/placements.rs
+/// are shortened to one rotation each for A and B (their products of nine rotations
+/// take minutes on the expanded route).
+fn small_angle_and_matrix_models() -> Vec<(&'static str, String)> {
+    let cardan = r#"{"name": "cardan", "coordinates": ["alpha", "beta", "gamma"],
+      "frames": {"K": {"rotation": [["x","alpha"],["y","beta"],["z","gamma"]], "small_angles": true}},
+      "bodies": [{"name": "b", "mass": "1", "position": ["0","0","0"], "frame": "K", "inertia": ["1","2","3"]}]}"#;
+    let cardan_matrix = r#"{"name": "matrix", "coordinates": ["alpha", "beta", "gamma"],
+      "frames": {"K": {"matrix": [["cos(alpha)","-sin(alpha)","0"],["sin(alpha)","cos(alpha)","0"],["0","0","1"]]}},
+      "bodies": [{"name": "b", "mass": "1", "position": ["0","0","0"], "frame": "K", "inertia": ["1","2","3"]}]}"#;
+    let frames = r#"{"name": "frames", "coordinates": ["q1", "q2", "q3"],
+      "frames": {
+        "A": {"rotation": [["x", "q1"]]},
+        "B": {"parent": "A", "rotation": [["z", "q2"]]},
+        "C": {"parent": "B", "matrix": [["cos(q1)", "-sin(q1)", "0"], ["sin(q1)", "cos(q1)", "0"], ["0", "0", "1"]]},
+        "D": {"parent": "C", "rotation": [["y", "q2"], ["z", "q1"], ["x", "q3"]], "small_angles": true}
+      },
+      "bodies": [{"name": "b", "mass": "1", "position": {"in": "D", "offset": ["1", "2", "3"]}}]}"#;
+    let arm = r#"{"name": "arm", "coordinates": ["phi", "theta", "eps"],
+      "parameters": {"h": 0.8, "l1": 0.5, "l2": 0.4, "d": 0.1, "c": 0.05, "m1": 2, "m2": 1.5, "m3": 0.5,
+                     "a": 0.1, "b": 0.2, "J1": 0.01, "J2": 0.02, "J3": 0.03, "F": 3, "Fx": 1, "g": 9.81, "k": 40},
+      "inputs": ["u"],
+      "frames": {
+        "K1": {"rotation": [["z", "phi"]]},
+        "K2": {"parent": "K1", "rotation": [["y", "theta"]]},
+        "K3": {"parent": "K2", "rotation": [["x", "eps"]], "small_angles": true}
+      },
+      "gravity": ["0", "0", "-g"], "potential": "1/2*k*eps^2", "dissipation": "1/2*c*phi_dot^2",
+      "linearize": {"point": {"phi": "0", "theta": "1/2", "eps": "0"}},
+      "points": {
+        "tip": {"from": "forearm", "in": "K3", "offset": ["l2/2", "0", "0"]},
+        "elbow": {"from": "shoulder", "in": "K2", "offset": ["l1", "0", "0"]},
+        "shoulder": {"offset": ["0", "0", "h"]}
+      },
+      "bodies": [
+        {"name": "upper", "mass": "m1", "frame": "K2", "inertia": {"cuboid": {"x": "l1", "y": "a", "z": "b"}},
+         "position": {"from": "shoulder", "in": "K2", "offset": ["l1/2", "0", "0"]}},
+        {"name": "payload", "mass": "m3", "position": {"from": "forearm", "in": "K3", "offset": ["l2/2", "0", "d"]}},
+        {"name": "forearm", "mass": "m2", "frame": "K3", "inertia": ["J1", "J2", "J3"],
+         "position": {"from": "elbow", "in": "K3", "offset": ["l2/2", "0", "0"]}}
+      ],
+      "forces": [
+        {"force": ["0", "0", "-F"], "point": "tip"},
+        {"force": ["Fx + u", "0", "0"], "point": {"from": "elbow", "in": "K2", "offset": ["0", "0", "c"]}},
+        {"force": ["0", "u*theta_dot", "0"], "body": "payload"}
+      ]}"#;
+    let slider_crank = r#"{"name": "slider_crank_explicit", "coordinates": ["phi"],
+      "parameters": {"r": 0.1, "l": 0.3, "m1": 0.5, "m2": 0.8, "m3": 1.2},
+      "inputs": ["M", "F"],
+      "definitions": {"sp": "r*sin(phi)/l", "cp": "sqrt(1 - (r*sin(phi)/l)^2)"},
+      "frames": {
+        "crank": {"rotation": [["z", "phi"]]},
+        "rod": {"matrix": [["cp", "sp", "0"], ["-sp", "cp", "0"], ["0", "0", "1"]]}
+      },
+      "bodies": [
+        {"name": "crank", "mass": "m1", "position": ["r/2*cos(phi)", "r/2*sin(phi)", "0"], "frame": "crank",
+         "inertia": {"rod": {"length": "r", "axis": "x"}}},
+        {"name": "rod", "mass": "m2", "position": ["r*cos(phi) + l/2*cp", "r*sin(phi)/2", "0"], "frame": "rod",
+         "inertia": {"rod": {"length": "l", "axis": "x"}}},
+        {"name": "slider", "mass": "m3", "position": ["r*cos(phi) + l*cp", "0", "0"]}
+      ],
+      "forces": [{"force": ["F", "0", "0"], "point": ["r*cos(phi) + l*cp", "0", "0"]}],
+      "generalized_forces": ["M"]}"#;
+    let small = r#"{"name": "small", "coordinates": ["a", "b"], "parameters": {"m": 2, "l": 0.5, "k": 40, "g": 9.81},
+      "frames": {"K": {"rotation": [["x","a"],["y","b"]], "small_angles": true}},
+      "bodies": [{"name": "b", "mass": "m", "position": ["l*b", "-l*a", "-l"], "frame": "K", "inertia": ["0.1","0.2","0.3"]}],
+      "gravity": ["0", "0", "-g"], "potential": ["1/2*k*(a^2 + b^2)"],
+      "linearize": {"point": {"a": "0", "b": "0"}}}"#;
+    let matrix = r#"{"name": "matrix", "coordinates": ["alpha", "z"], "parameters": {"k": 10, "c": 3},
+      "frames": {"K": {"matrix": [["cos(alpha)","-sin(alpha)","0"],["sin(alpha)","cos(alpha)","0"],["0","0","1"]]}},
+      "bodies": [{"name": "b", "mass": "1", "position": ["0.2*cos(alpha)","0.2*sin(alpha)","z"], "frame": "K", "inertia": ["1","2","3"]}],
+      "potential": ["1/2*k*alpha^2 + 1/2*c*z^2"],
+      "linearize": {"point": {"alpha": "0", "z": "0"}}}"#;
+    let fuzz = r#"{"name": "a", "coordinates": ["x"], "frames": {"K": {"rotation": [["q", "x"]], "small_angles": true}},
+      "bodies": [{"name": "b", "mass": "1", "position": ["x","0","0"], "frame": "K", "inertia": {"cylinder": {"radius": "1", "length": "2"}}}]}"#;
+    vec![
+        ("kinematics small-angle Cardan", cardan.to_string()),
+        ("kinematics matrix", cardan_matrix.to_string()),
+        ("placements frames", frames.to_string()),
+        ("placements arm", arm.to_string()),
+        ("constraints slider-crank explicit", slider_crank.to_string()),
+        ("composition small angles", small.to_string()),
+        ("composition matrix frame", matrix.to_string()),
+        ("fuzz small angle about q", fuzz.replace(r#"["q", "x"]"#, r#"["z", "x"]"#)),
+        ("small-angle and matrix chain", small_angle_matrix_chain()),
+    ]
+}
+
+/// A spatial chain of three rods on a base spinning at Om t: K1 = z(Om t) x(a1), K2 a
+/// small-angle joint (x a2, y b2), K3 a Rodrigues `matrix` joint by a3 about
+/// u = (sin lam, 0, cos lam); asymmetric inertias, an offset depending on a
+/// coordinate, springs, a damper, a force at a point, a moment in body components and
+/// a frame of interest with a wrench. Its rotation depth is 8, so `--form auto`
+/// derives it on intermediates.
+fn small_angle_matrix_chain() -> String {
+    let (cd, sd, s, c) = ("cos(a3)", "sin(a3)", "sin(lam)", "cos(lam)");
+    format!(
+        r#"{{"name": "small_matrix_chain", "coordinates": ["a1", "a2", "b2", "a3"],
+  "parameters": {{"l": 0.4, "m": 1.2, "J1": 0.02, "J2": 0.03, "J3": 0.015, "lam": 0.3, "Om": 0.7, "k": 30,
+                 "c": 0.4, "e": 0.05, "g": 9.81}},
+  "inputs": ["F", "Mz"],
+  "frames": {{
+    "K1": {{"rotation": [["z", "Om*t"], ["x", "a1"]]}},
+    "K2": {{"parent": "K1", "rotation": [["x", "a2"], ["y", "b2"]], "small_angles": true}},
+    "K3": {{"parent": "K2", "matrix": [["{cd} + (1 - {cd})*{s}^2", "-{sd}*{c}", "(1 - {cd})*{s}*{c}"],
+                                     ["{sd}*{c}", "{cd}", "-{sd}*{s}"],
+                                     ["(1 - {cd})*{s}*{c}", "{sd}*{s}", "{cd} + (1 - {cd})*{c}^2"]]}}
+  }},
+  "points": {{
+    "joint1": {{"in": "K1", "offset": ["0", "0", "-l"]}},
+    "joint2": {{"from": "joint1", "in": "K2", "offset": ["0", "e*sin(a3)", "-l"]}},
+    "tip": {{"from": "joint2", "in": "K3", "offset": ["e", "0", "-l"]}}
+  }},
+  "bodies": [
+    {{"name": "rod1", "mass": "m", "position": {{"in": "K1", "offset": ["0", "0", "-l/2"]}}, "frame": "K1",
+      "inertia": {{"rod": {{"length": "l", "axis": "z"}}}}}},
+    {{"name": "rod2", "mass": "m", "position": {{"from": "joint1", "in": "K2", "offset": ["0", "0", "-l/2"]}},
+      "frame": "K2", "inertia": ["J1", "J2", "J3"]}},
+    {{"name": "rod3", "mass": "m", "position": {{"from": "joint2", "in": "K3", "offset": ["e", "0", "-l/2"]}},
+      "frame": "K3", "inertia": ["J2", "J3", "J1"]}}
+  ],
+  "gravity": ["0", "0", "-g"],
+  "potential": ["1/2*k*(a1^2 + a2^2 + b2^2 + a3^2)"],
+  "dissipation": ["1/2*c*(a2_dot^2 + a3_dot^2)"],
+  "forces": [{{"force": ["F", "0", "0"], "point": "tip"}}],
+  "moments": [{{"body": "rod3", "moment": ["0", "0", "Mz"], "components": "body"}}],
+  "frames_of_interest": {{"tool": {{"frame": "K3", "point": "tip", "wrench": ["0", "F", "0", "0", "0", "Mz"]}}}},
+  "linearize": {{"point": {{"a1": "0", "a2": "0", "b2": "0", "a3": "0"}}}}
+}}"#
+    )
+}
+
+/// Every test model with a small-angle or `matrix` frame on both routes: the same M,
+/// h, Q, T, V, D, kinematics, frames of interest and linear matrices (1e-12), and no
+/// fallback.
+#[test]
+fn small_angle_and_matrix_frames_agree_with_the_expanded_form() {
+    for (name, json) in small_angle_and_matrix_models() {
+        let t0 = std::time::Instant::now();
+        if std::env::var("H42_SKIP").is_ok_and(|v| name.contains(&v)) {
+            continue;
+        }
+        for form in [Form::Intermediates, Form::Expanded] {
+            let t = std::time::Instant::now();
+            derive(model(&json), form);
+            eprintln!("{name} {form:?} {:?}", t.elapsed());
+        }
+        compare_all_tol(name, model(&json), 3, 1e-12);
+        eprintln!("{name} all {:?}", t0.elapsed());
+    }
+}
+
+/// The chain of small-angle and matrix joints: `--form auto` takes intermediates, and
+/// simulate (1 s, with a steady input torque) and the static equilibrium (with its
+/// poles) on intermediates equal the expanded route's.
+#[test]
+fn a_small_angle_and_matrix_chain_simulates_and_rests_as_expanded() {
+    use eomgen::{equilibrium, simulate};
+    let m = model(&small_angle_matrix_chain());
+    assert!(eomgen::intermediates::wants_intermediates(&m));
+    let (di, de) = (derive(m.clone(), Form::Auto), derive(m, Form::Expanded));
+    assert!(!di.intermediates.is_empty() && de.intermediates.is_empty());
+    assert!(di.warnings.iter().all(|w| !w.contains("expanded")), "{:?}", di.warnings);
+    let initial = vec![0.3, -0.2, 0.1, 0.4, 0.0, 1.0, -0.5, 0.2];
+    let inputs = vec![("Mz".to_string(), eomgen::expr::Expr::Num(1, 1))];
+    let o = simulate::Options { t_end: 1.0, dt_out: 0.25, rtol: 1e-10, atol: 1e-12, initial, inputs };
+    let (ti, te) = (simulate::run(&di, &o, &mut |_| {}).unwrap(), simulate::run(&de, &o, &mut |_| {}).unwrap());
+    assert_eq!(ti.t.len(), 5);
+    for (k, (a, b)) in ti.states.iter().zip(&te.states).enumerate() {
+        for (x, y) in a.iter().zip(b) {
+            assert_close(*x, *y, 1e-7, &format!("state at t = {}", ti.t[k]));
+        }
+    }
+    assert!((ti.states[4][0] - 0.3).abs() > 1e-2, "the chain moves");
+    let guess = [0.2, 0.1, -0.1, 0.3];
+    let (ei, ee) = (equilibrium::find(&di, &guess).unwrap(), equilibrium::find(&de, &guess).unwrap());
+    for (a, b) in ei.point.iter().zip(&ee.point) {
+        assert_close(*a, *b, 1e-10, "equilibrium");
+    }
+    assert!(ei.residual < 1e-9, "{}", ei.residual);
+    let sorted = |p: &[eomgen::state_space::numeric::Pole]| {
+        let mut v: Vec<(f64, f64)> = p.iter().map(|p| (p.re, p.im)).collect();
+        v.sort_by(|a, b| a.1.total_cmp(&b.1).then(a.0.total_cmp(&b.0)));
+        v
+    };
+    assert_eq!(ei.poles.len(), 8);
+    for (a, b) in sorted(&ei.poles).iter().zip(&sorted(&ee.poles)) {
+        assert_close(a.0, b.0, 1e-8, "pole (real part)");
+        assert_close(a.1, b.1, 1e-8, "pole (imaginary part)");
     }
 }

@@ -9,8 +9,24 @@
 //! - the angular accelerations at q̈ = 0 ("bias"): K α = E P α_P + (E P ω_P) × e θ̇ +
 //!   e θ̈|q̈=0 and I α = I α_P + (I ω_P × A_IP e) θ̇ + A_IP e θ̈|q̈=0.
 //!
-//! Small-angle and matrix frames enter the same recursion with their own (short)
-//! relative matrix and angular velocity.
+//! Small-angle (notes 2.49) and `matrix` frames enter the same recursion with their
+//! own relative matrix and angular velocity, as kinematics.rs defines them:
+//! A_PK = I + φ̃ with P ω_rel = φ̇ and K ω_rel = A_PKᵀ φ̇, or the user's A_PK with
+//! P ω_rel the axial vector of the skew part of Ȧ_PK A_PKᵀ and K ω_rel = A_PKᵀ P ω_rel
+//! (no orthogonality is asked of A_PK, as on the expanded route). Neither satisfies
+//! Ȧ_IK = A_IK K ω̃ in general, so for such a frame and every frame below it
+//! ("general" frames) what the recursions take from that relation is taken from the
+//! definitions instead, by the chain rule through the list ([`Tape::diff`]):
+//!
+//! - K α and I α: d/dt of K ω and I ω at q̈ = 0;
+//! - a point placed in a general frame, r = r_F + d with d = A_IK c: J = J_F + ∂d/∂q,
+//!   ∂r/∂t = ∂r_F/∂t + ∂d/∂t and a = a_F + d/dt (J_d q̇ + ∂d/∂t) at q̈ = 0;
+//! - the rotational part of h of a body in a general frame by Lagrange's equations
+//!   (d/dt ∂T_R/∂q̇ − ∂T_R/∂q, T_R = ½ K ωᵀ Θ K ω), which the projection
+//!   J_Rᵀ (Θ K α + K ω × Θ K ω) equals only for exact rotations;
+//! - a frame of interest's rotational bias in K components A_IKᵀ I α.
+//!
+//! A model with such a frame takes the body-by-body M and h below.
 //!
 //! Points placed as r_P = r_F + A_IK c (notes 2.2.1, the `{"from", "in", "offset"}`
 //! placement) with d = A_IK c:
@@ -23,7 +39,7 @@
 //!
 //! Equations of motion (the Newton–Euler route; notes 3.139 with d'Alembert's forces),
 //! by the recursions of `mechanics/recursive.rs` whenever every frame is a sequence
-//! of elementary rotations (which [`super::supports`] requires):
+//! of elementary rotations:
 //!
 //! - h by the backward recursion of forces and moments: the sites' accelerations at
 //!   q̈ = 0 minus gravity outwards in the components of each placement's own frame,
@@ -94,6 +110,10 @@ struct FrameQ {
     alpha_i: V3,
     /// The node of [`Engine::nodes`] whose components `w` and `alpha` are in.
     node: usize,
+    /// Whether this frame or one above it is a small-angle or `matrix` frame: then
+    /// Ȧ_IK = A_IK K ω̃ need not hold, and what depends on A_IK is differentiated
+    /// through the list instead.
+    general: bool,
 }
 
 /// One elementary rotation of the frame tree: the child's components from the parent
@@ -185,12 +205,36 @@ impl Engine<'_> {
             alpha: zero3(),
             alpha_i: zero3(),
             node: 0,
+            general: false,
         }
     }
 
+    /// d/dt at q̈ = 0 of an atom in the model's symbols and the entries, through the
+    /// list: Σₖ ∂a/∂qₖ q̇ₖ + ∂a/∂t.
+    fn rate(&mut self, a: &Atom) -> Atom {
+        let s = self.s.clone();
+        let mut terms: Vec<Atom> =
+            s.q.iter()
+                .zip(&s.qd)
+                .map(|(q, v)| {
+                    let i = self.tape.var(q);
+                    self.tape.diff(a, i) * cas::var(v)
+                })
+                .collect();
+        let t = self.tape.var(&s.t);
+        terms.push(self.tape.diff(a, t));
+        cas::expand(&cas::sum(terms))
+    }
+
+    fn rate3(&mut self, v: &V3) -> V3 {
+        let [a, b, c] = v;
+        [self.rate(a), self.rate(b), self.rate(c)]
+    }
+
     /// The frame after one relative rotation A_PK with relative angular velocity
-    /// `wp` (P components) and `wk` (K components), both model expressions.
-    fn step(&mut self, p: &FrameQ, a_pk: &M3, wp: &V3, wk: &V3, name: &str) -> FrameQ {
+    /// `wp` (P components) and `wk` (K components), both model expressions; `general`
+    /// for a frame at or below a small-angle or `matrix` frame.
+    fn step(&mut self, p: &FrameQ, a_pk: &M3, wp: &V3, wk: &V3, name: &str, general: bool) -> FrameQ {
         let s = self.s.clone();
         let f = s.dof();
         let a: M3 = std::array::from_fn(|i| {
@@ -221,14 +265,22 @@ impl Engine<'_> {
         let wp_t: V3 = wp.clone().map(|x| cas::subs(&x, &zero_qd));
         let wt = self.bind3(add3(&mat_t_vec(a_pk, &p.wt), &wk_t), &format!("wt_{name}"));
         let wt_i = self.bind3(add3(&p.wt_i, &mat_vec(&p.a, &wp_t)), &format!("wtI_{name}"));
-        // K α = A_PKᵀ α_P + (A_PKᵀ ω_P) × ω_rel + ω̇_rel; I α = I α_P + I ω_P × (A_IP wp) + A_IP ẇp.
-        let wk_dot: V3 = wk.clone().map(|x| self.bias_rate(&x));
-        let wp_dot: V3 = wp.clone().map(|x| self.bias_rate(&x));
-        let alpha = add3(&add3(&mat_t_vec(a_pk, &p.alpha), &cross(&carried, wk)), &wk_dot);
+        let (alpha, alpha_i) = if general {
+            // The definitions of kinematics.rs: K α and I α the time derivatives of K ω
+            // and I ω (at q̈ = 0), taken through the list.
+            let (alpha, alpha_i) = (self.rate3(&w), self.rate3(&w_i));
+            (alpha, alpha_i)
+        } else {
+            // K α = A_PKᵀ α_P + (A_PKᵀ ω_P) × ω_rel + ω̇_rel; I α = I α_P + I ω_P × (A_IP wp) + A_IP ẇp.
+            let wk_dot: V3 = wk.clone().map(|x| self.bias_rate(&x));
+            let wp_dot: V3 = wp.clone().map(|x| self.bias_rate(&x));
+            let alpha = add3(&add3(&mat_t_vec(a_pk, &p.alpha), &cross(&carried, wk)), &wk_dot);
+            let alpha_i = add3(&add3(&p.alpha_i, &cross(&p.w_i, &rel_i)), &mat_vec(&p.a, &wp_dot));
+            (alpha, alpha_i)
+        };
         let alpha = self.bind3(alpha, &format!("al_{name}"));
-        let alpha_i = add3(&add3(&p.alpha_i, &cross(&p.w_i, &rel_i)), &mat_vec(&p.a, &wp_dot));
         let alpha_i = self.bind3(alpha_i, &format!("alI_{name}"));
-        FrameQ { name: name.to_string(), a, w, w_i, jr, jr_i, wt, wt_i, alpha, alpha_i, node: p.node }
+        FrameQ { name: name.to_string(), a, w, w_i, jr, jr_i, wt, wt_i, alpha, alpha_i, node: p.node, general }
     }
 
     fn frame(&mut self, parent: &FrameQ, name: &str, o: &Orientation) -> FrameQ {
@@ -255,7 +307,8 @@ impl Engine<'_> {
                     let wk = scale3(&e, &rate);
                     let label = if k + 1 == steps.len() { name.to_string() } else { format!("{name}{}", k + 1) };
                     let parent = cur.node;
-                    cur = self.step(&cur, &a_pk, &wk.clone(), &wk, &label);
+                    let general = cur.general;
+                    cur = self.step(&cur, &a_pk, &wk.clone(), &wk, &label, general);
                     self.nodes.push(Node { parent, axis: *axis, c, s: sn, theta, label });
                     cur.node = self.nodes.len() - 1;
                 }
@@ -265,7 +318,7 @@ impl Engine<'_> {
             other => {
                 let (a_pk, wp, wk) = kinematics::relative(&self.s, other);
                 self.elementary = false;
-                self.step(parent, &a_pk, &wp, &wk, name)
+                self.step(parent, &a_pk, &wp, &wk, name, true)
             }
         }
     }
@@ -286,6 +339,9 @@ impl Engine<'_> {
         let c: V3 = offset.clone().map(|x| cas::to_atom(&x));
         let d = self.bind3(mat_vec(&fr.a, &c), &format!("d_{name}"));
         let r = self.bind3(add3(&base.r, &d), &format!("r_{name}"));
+        if fr.general {
+            return self.relative_general(base, &d, r, name);
+        }
         let mut j = Vec::with_capacity(f);
         for col in 0..f {
             let dc: V3 = c.clone().map(|x| cas::d(&x, &s.q[col]));
@@ -307,6 +363,32 @@ impl Engine<'_> {
             a = add3(&add3(&a, &scale3(&cross(&fr.w_i, &acd), &Atom::num(2))), &mat_vec(&fr.a, &cdd));
         }
         let a = self.bind3(a, &format!("aS_{name}"));
+        PointQ { r, j, jt, a }
+    }
+}
+
+impl Engine<'_> {
+    /// The placement r = r_F + d, d = A_IK c, in a frame at or below a small-angle or
+    /// `matrix` frame: the definitions of kinematics.rs (J = ∂r/∂q, ∂r/∂t and
+    /// a = d/dt v at q̈ = 0) with the derivatives of d taken through the list, since
+    /// ∂(A_IK c)/∂qⱼ = (I J_R)ⱼ × d + A_IK ∂c/∂qⱼ needs an orthogonal A_IK whose Ȧ
+    /// is I ω̃ A_IK.
+    fn relative_general(&mut self, base: PointQ, d: &V3, r: V3, name: &str) -> PointQ {
+        let s = self.s.clone();
+        let mut j = Vec::with_capacity(s.dof());
+        let mut v: V3 = zero3();
+        for (col, (q, qd)) in s.q.iter().zip(&s.qd).enumerate() {
+            let i = self.tape.var(q);
+            let jd: V3 = std::array::from_fn(|x| self.tape.diff(&d[x], i));
+            v = add3(&v, &scale3(&jd, &cas::var(qd)));
+            j.push(self.bind3(add3(&base.j[col], &jd), &format!("J_{name}_{q}")));
+        }
+        let t = self.tape.var(&s.t);
+        let jtd: V3 = std::array::from_fn(|x| self.tape.diff(&d[x], t));
+        let jt = self.bind3(add3(&base.jt, &jtd), &format!("vt_{name}"));
+        let vd = self.bind3(add3(&v, &jtd), &format!("vd_{name}"));
+        let ad = self.rate3(&vd);
+        let a = self.bind3(add3(&base.a, &ad), &format!("aS_{name}"));
         PointQ { r, j, jt, a }
     }
 }
@@ -446,6 +528,27 @@ fn gravity(m: &Model) -> V3 {
     m.gravity.as_ref().map_or_else(zero3, |g| g.clone().map(|x| cas::to_atom(&x)))
 }
 
+/// The rotational part of h of a body in a frame at or below a small-angle or `matrix`
+/// frame, by Lagrange's equations as on the expanded route: with T_R = ½ Kωᵀ Θ Kω,
+/// hⱼ += d/dt (∂T_R/∂q̇ⱼ) − ∂T_R/∂qⱼ = d/dt (J_Rⱼ · Θ Kω) − ∂T_R/∂qⱼ at q̈ = 0, through
+/// the list. (The projection J_Rⱼ · (Θ Kα + Kω × Θ Kω) equals it only where the
+/// relation J̇_Rⱼ − ∂Kω/∂qⱼ = J_Rⱼ × Kω of exact rotations holds; a small-angle frame's
+/// does not, notes 2.49.)
+fn rotational_lagrange(e: &mut Engine, fr: &FrameQ, theta: &M3, body: &str, h: &mut [Vec<Atom>]) {
+    let tw = energy::apply(theta, &fr.w);
+    let tw = e.bind3(tw, &format!("L_{body}"));
+    let t_rot = e.tape.bind(dot(&fr.w, &tw) / Atom::num(2), &format!("TR_{body}"));
+    let q = e.s.q.clone();
+    for (j, qj) in q.iter().enumerate() {
+        let p = dot(&fr.jr[j], &tw);
+        let p = e.tape.bind(p, &format!("pR_{body}_{qj}"));
+        let pd = e.rate(&p);
+        let i = e.tape.var(qj);
+        let dq = e.tape.diff(&t_rot, i);
+        h[j].push(pd - dq);
+    }
+}
+
 /// M and (with `with_h`) h without the potential and dissipation terms of the model,
 /// body by body.
 fn equations(e: &mut Engine, frames: &[FrameQ], bodies: &[PointQ], with_h: bool) -> (Matrix, Vec<Atom>) {
@@ -470,7 +573,10 @@ fn equations(e: &mut Engine, frames: &[FrameQ], bodies: &[PointQ], with_h: bool)
         let (Some(theta), Some(fi)) = (energy::inertia(m, b), body.frame) else { continue };
         let fr = &frames[fi];
         let cols: Vec<usize> = (0..f).filter(|&c| !is_zero3(&fr.jr[c])).collect();
-        let tau = if with_h {
+        if with_h && fr.general {
+            rotational_lagrange(e, fr, &theta, &body.name, &mut h);
+        }
+        let tau = if with_h && !fr.general {
             let tw = energy::apply(&theta, &fr.w);
             let tw = e.bind3(tw, &format!("L_{}", body.name));
             let tau = add3(&energy::apply(&theta, &fr.alpha), &cross(&fr.w, &tw));
@@ -630,6 +736,9 @@ fn frame_of_interest(
     let jp_body: Vec<V3> =
         p.j.iter().zip(&q).map(|(col, qc)| e.bind3(mat_t_vec(&fr.a, col), &format!("Jb_{name}_{qc}"))).collect();
     let a_body = e.bind3(mat_t_vec(&fr.a, &p.a), &format!("ab_{name}"));
+    // kinematics.rs writes A_IKᵀ I α, which is K α only where Ȧ_IK = A_IK K ω̃.
+    let alpha_body =
+        if fr.general { e.bind3(mat_t_vec(&fr.a, &fr.alpha_i), &format!("alb_{name}")) } else { fr.alpha.clone() };
     let stack = |top: &[V3], bottom: &[V3]| -> Matrix {
         let mut m = to_matrix(top);
         m.extend(to_matrix(bottom));
@@ -642,7 +751,7 @@ fn frame_of_interest(
         jacobian: stack(&p.j, &fr.jr_i),
         jacobian_body: stack(&jp_body, &fr.jr),
         bias: p.a.iter().chain(&fr.alpha_i).cloned().collect(),
-        bias_body: a_body.iter().chain(&fr.alpha).cloned().collect(),
+        bias_body: a_body.iter().chain(&alpha_body).cloned().collect(),
     }
 }
 

@@ -39,10 +39,10 @@ pub const MAX_EXPANDED_ROTATIONS: usize = 3;
 
 /// The rule of [`Form::Auto`]: intermediates when some frame is reached from the
 /// inertial frame through more than [`MAX_EXPANDED_ROTATIONS`] elementary rotations
-/// and every frame is a sequence of elementary rotations ([`supports`]). Every mechanism of the notes has at
-/// most one set of three angles per chain and stays expanded.
+/// (a small-angle or `matrix` frame counts as three). Every mechanism of the notes has
+/// at most one set of three angles per chain and stays expanded.
 pub fn wants_intermediates(m: &Model) -> bool {
-    supports(m) && rotation_depth(m) > MAX_EXPANDED_ROTATIONS
+    rotation_depth(m) > MAX_EXPANDED_ROTATIONS
 }
 
 /// The largest number of elementary rotations from the inertial frame to a frame.
@@ -58,20 +58,15 @@ pub fn rotation_depth(m: &Model) -> usize {
     depth.into_iter().max().unwrap_or(0)
 }
 
-/// Whether every frame is a sequence of exact elementary rotations. The recursion of
-/// [`mechanics`] uses Ȧ_IK = A_IK K ω̃, which a small-angle matrix I + φ̃ (notes 2.49)
-/// does not satisfy, and a `matrix` frame need not; such models are derived expanded.
-/// Constraints are reduced on the list ([`constrained`]).
-pub fn supports(m: &Model) -> bool {
-    m.frames.iter().all(|f| matches!(f.orientation, Orientation::Rotations { small_angles: false, .. }))
-}
-
-/// Whether a derivation with these options uses intermediates for this model.
+/// Whether a derivation with these options uses intermediates for this model. Every
+/// model can: frames of elementary rotations take the recursions of [`mechanics`];
+/// small-angle (notes 2.49) and `matrix` frames, for which Ȧ_IK = A_IK K ω̃ need not
+/// hold, take the definitions of the expanded route through the list (see
+/// [`mechanics`]).
 pub fn uses_intermediates(form: Form, m: &Model) -> bool {
-    supports(m)
-        && match form {
-            Form::Auto => wants_intermediates(m),
-            Form::Expanded => false,
-            Form::Intermediates => true,
-        }
+    match form {
+        Form::Auto => wants_intermediates(m),
+        Form::Expanded => false,
+        Form::Intermediates => true,
+    }
 }
