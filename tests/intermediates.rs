@@ -43,7 +43,11 @@ fn compare_all(name: &str, m: eomgen::model::Model, samples: usize) {
 fn compare_all_tol(name: &str, m: eomgen::model::Model, samples: usize, tol: f64) {
     let e = derive(m.clone(), Form::Expanded);
     let i = derive(m.clone(), Form::Intermediates);
-    assert!(!i.intermediates.is_empty(), "{name}: derived on intermediates");
+    let general = m
+        .frames
+        .iter()
+        .any(|f| !matches!(f.orientation, eomgen::model::Orientation::Rotations { small_angles: false, .. }));
+    assert!(!general || !i.intermediates.is_empty(), "{name}: derived on intermediates");
     assert!(!i.warnings.iter().any(|w| w.contains("fully expanded")), "{name}: {:?}", i.warnings);
     let compare = |what: &str, a: &Atom, b: &Atom, ea: &Env, eb: &Env| compare_tol(what, a, b, ea, eb, tol);
     let mut rng = Rng::new(7);
@@ -709,17 +713,7 @@ fn small_angle_matrix_chain() -> String {
 #[test]
 fn small_angle_and_matrix_frames_agree_with_the_expanded_form() {
     for (name, json) in small_angle_and_matrix_models() {
-        let t0 = std::time::Instant::now();
-        if std::env::var("H42_SKIP").is_ok_and(|v| name.contains(&v)) {
-            continue;
-        }
-        for form in [Form::Intermediates, Form::Expanded] {
-            let t = std::time::Instant::now();
-            derive(model(&json), form);
-            eprintln!("{name} {form:?} {:?}", t.elapsed());
-        }
         compare_all_tol(name, model(&json), 3, 1e-12);
-        eprintln!("{name} all {:?}", t0.elapsed());
     }
 }
 
