@@ -1020,6 +1020,39 @@ fn every_constrained_example_on_intermediates_equals_its_closed_forms() {
     }
 }
 
+/// A `matrix` joint (about z by a1) carrying a small-angle joint (x a2, y b2), the tip
+/// held on a plane of the small-angle frame (a `coincide` in K2 components with a
+/// point of K1): the reduction on intermediates equals the closed forms (issue 23,
+/// item 1).
+#[test]
+fn small_angle_and_matrix_frames_constrained_on_intermediates_equal_their_closed_forms() {
+    let m = model::from_str(
+        r#"{"name": "small_matrix_pinned", "coordinates": ["a1", "a2", "b2"],
+      "parameters": {"l": 0.4, "m": 1.2, "J1": 0.02, "J2": 0.03, "J3": 0.015, "k": 30, "e": 0.05, "g": 9.81},
+      "frames": {
+        "K1": {"matrix": [["cos(a1)", "-sin(a1)", "0"], ["sin(a1)", "cos(a1)", "0"], ["0", "0", "1"]]},
+        "K2": {"parent": "K1", "rotation": [["x", "a2"], ["y", "b2"]], "small_angles": true}
+      },
+      "points": {
+        "joint1": {"in": "K1", "offset": ["e", "0", "-l"]},
+        "tip": {"from": "joint1", "in": "K2", "offset": ["e", "0", "-l"]},
+        "anchor": {"in": "K1", "offset": ["2*e", "0", "-2*l"]}
+      },
+      "bodies": [
+        {"name": "rod1", "mass": "m", "position": {"in": "K1", "offset": ["e", "0", "-l/2"]}, "frame": "K1",
+         "inertia": ["J1", "J2", "J3"]},
+        {"name": "rod2", "mass": "m", "position": {"from": "joint1", "in": "K2", "offset": ["0", "e", "-l/2"]},
+         "frame": "K2", "inertia": ["J2", "J3", "J1"]}
+      ],
+      "gravity": ["0", "0", "-g"],
+      "potential": ["1/2*k*(a1^2 + a2^2 + b2^2)"],
+      "constraints": {"coincide": [{"a": "tip", "b": "anchor", "in": "K2", "components": ["x"]}], "dependent": ["b2"]},
+      "linearize": {"point": {"a1": "0", "a2": "0", "b2": "0"}}}"#,
+    )
+    .unwrap();
+    both_routes_agree_to(&m, &[0.0; 3], "small-angle and matrix frames, constrained", 1e-10);
+}
+
 /// The example `name` with its `constraints` replaced by `geometric`, and `points` added.
 fn restated(name: &str, points: serde_json::Value, geometric: serde_json::Value) -> Model {
     let p = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(format!("examples/constrained/{name}.json"));

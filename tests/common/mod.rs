@@ -113,3 +113,48 @@ pub fn lagrange_from_t(k: &eomgen::kinematics::Kinematics, e: &eomgen::energy::E
         .collect();
     eomgen::lagrange::Eom { mass_matrix, h, q: e.generalized_forces.clone() }
 }
+
+/// A spatial chain of three rods on a base spinning at Om t: K1 = z(Om t) x(a1), K2 a
+/// small-angle joint (x a2, y b2), K3 a Rodrigues `matrix` joint by a3 about
+/// u = (sin lam, 0, cos lam); asymmetric inertias, an offset depending on a
+/// coordinate, springs, a damper, a force at a point, a moment in body components and
+/// a frame of interest with a wrench. Its rotation depth is 8, so `--form auto`
+/// derives it on intermediates.
+#[allow(dead_code)]
+pub fn small_angle_matrix_chain() -> String {
+    let (cd, sd, s, c) = ("cos(a3)", "sin(a3)", "sin(lam)", "cos(lam)");
+    format!(
+        r#"{{"name": "small_matrix_chain", "coordinates": ["a1", "a2", "b2", "a3"],
+  "parameters": {{"l": 0.4, "m": 1.2, "J1": 0.02, "J2": 0.03, "J3": 0.015, "lam": 0.3, "Om": 0.7, "k": 30,
+                 "c": 0.4, "e": 0.05, "g": 9.81}},
+  "inputs": ["F", "Mz"],
+  "frames": {{
+    "K1": {{"rotation": [["z", "Om*t"], ["x", "a1"]]}},
+    "K2": {{"parent": "K1", "rotation": [["x", "a2"], ["y", "b2"]], "small_angles": true}},
+    "K3": {{"parent": "K2", "matrix": [["{cd} + (1 - {cd})*{s}^2", "-{sd}*{c}", "(1 - {cd})*{s}*{c}"],
+                                     ["{sd}*{c}", "{cd}", "-{sd}*{s}"],
+                                     ["(1 - {cd})*{s}*{c}", "{sd}*{s}", "{cd} + (1 - {cd})*{c}^2"]]}}
+  }},
+  "points": {{
+    "joint1": {{"in": "K1", "offset": ["0", "0", "-l"]}},
+    "joint2": {{"from": "joint1", "in": "K2", "offset": ["0", "e*sin(a3)", "-l"]}},
+    "tip": {{"from": "joint2", "in": "K3", "offset": ["e", "0", "-l"]}}
+  }},
+  "bodies": [
+    {{"name": "rod1", "mass": "m", "position": {{"in": "K1", "offset": ["0", "0", "-l/2"]}}, "frame": "K1",
+      "inertia": {{"rod": {{"length": "l", "axis": "z"}}}}}},
+    {{"name": "rod2", "mass": "m", "position": {{"from": "joint1", "in": "K2", "offset": ["0", "0", "-l/2"]}},
+      "frame": "K2", "inertia": ["J1", "J2", "J3"]}},
+    {{"name": "rod3", "mass": "m", "position": {{"from": "joint2", "in": "K3", "offset": ["e", "0", "-l/2"]}},
+      "frame": "K3", "inertia": ["J2", "J3", "J1"]}}
+  ],
+  "gravity": ["0", "0", "-g"],
+  "potential": ["1/2*k*(a1^2 + a2^2 + b2^2 + a3^2)"],
+  "dissipation": ["1/2*c*(a2_dot^2 + a3_dot^2)"],
+  "forces": [{{"force": ["F", "0", "0"], "point": "tip"}}],
+  "moments": [{{"body": "rod3", "moment": ["0", "0", "Mz"], "components": "body"}}],
+  "frames_of_interest": {{"tool": {{"frame": "K3", "point": "tip", "wrench": ["0", "F", "0", "0", "0", "Mz"]}}}},
+  "linearize": {{"point": {{"a1": "0", "a2": "0", "b2": "0", "a3": "0"}}}}
+}}"#
+    )
+}
