@@ -126,7 +126,9 @@ impl Generator {
     /// Derives the model and writes its Rust module (only dependency nalgebra) to
     /// `out_dir/<model name>.rs`, as `eomgen derive --emit rust` does.
     pub fn emit_rust(&self, out_dir: &Path) -> Result<PathBuf, Error> {
-        self.emit(out_dir, "rs", false, |d| emit::rust::module(&emit::ir::doc(d), env!("CARGO_PKG_VERSION")))
+        self.emit(out_dir, "rs", false, |d| {
+            emit::rust::module(&emit::ir::doc_for(d, emit::ir::Reader::Rust), env!("CARGO_PKG_VERSION"))
+        })
     }
 
     /// Derives the model and writes its LaTeX (a fragment, or a document with

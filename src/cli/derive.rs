@@ -183,7 +183,7 @@ pub fn run(args: &Args) -> ExitCode {
                 s
             }
         },
-        Emit::Rust => emit::rust::module(&emit::ir::doc(&d), env!("CARGO_PKG_VERSION")),
+        Emit::Rust => emit::rust::module(&emit::ir::doc_for(&d, emit::ir::Reader::Rust), env!("CARGO_PKG_VERSION")),
         Emit::Latex => {
             let opts = emit::latex::LatexOptions { standalone: args.standalone, kinematics: args.kinematics };
             let tex = emit::latex::latex(&emit::ir::doc(&d), &opts);

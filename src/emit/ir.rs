@@ -2,6 +2,8 @@
 //! its presentation form, every number an `f64`. The Rust and LaTeX emitters work on
 //! this alone, so they need no computer algebra.
 
+use std::collections::HashMap;
+
 use serde::{Deserialize, Serialize};
 use symbolica::atom::Atom;
 
@@ -244,14 +246,22 @@ thread_local! {
     /// sums over named quantities, which the presentation form (collecting terms by
     /// velocity products and factoring their coefficients) would only slow down.
     static PLAIN: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+    /// The presented form of each atom met in the conversion under way: the same
+    /// expression recurs (M is symmetric, a chain's bodies share Jacobian columns, the
+    /// linear model repeats entries), and presenting is a pure function of the atom.
+    static MEMO: std::cell::RefCell<HashMap<Atom, Expr>> = std::cell::RefCell::new(HashMap::new());
 }
 
 fn one(a: &Atom) -> Expr {
     if PLAIN.with(|p| p.get()) {
-        crate::cas::to_expr(a)
-    } else {
-        present(a)
+        return crate::cas::to_expr(a);
     }
+    if let Some(e) = MEMO.with(|m| m.borrow().get(a).cloned()) {
+        return e;
+    }
+    let e = present(a);
+    MEMO.with(|m| m.borrow_mut().insert(a.clone(), e.clone()));
+    e
 }
 
 fn v(xs: &[Atom]) -> Vec<Expr> {
@@ -266,15 +276,56 @@ fn m3(xs: &[[Atom; 3]; 3]) -> ExprMatrix {
     xs.iter().map(|r| v(r)).collect()
 }
 
+/// Which emitter a [`Doc`] is built for. Presenting an expression (collecting its
+/// terms by velocity products, factoring the coefficients) is the costly part of the
+/// conversion, so a document for one emitter presents only the fields that emitter
+/// reads and leaves the others empty.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Reader {
+    /// Every field: the JSON document, the LaTeX emitter, inspection.
+    All,
+    /// [`crate::emit::rust::module`]: the bodies' positions and Jacobians J_rq (not
+    /// their velocities, K_rq, rotations, angular velocities or accelerations), the
+    /// linear model's coefficients and references (not its residual, the symbolic A
+    /// and B, C_meas or D_meas), the constrained equations without ψ and the
+    /// constraint forces, and no q̇_Q. Its Rust module equals that of the full [`doc`].
+    Rust,
+}
+
 /// The plain-data form of a derivation.
 pub fn doc(d: &Derivation) -> Doc {
+    doc_for(d, Reader::All)
+}
+
+/// The plain-data form of a derivation, with only the fields `reader` reads (the
+/// others empty: `[]`, `None`).
+pub fn doc_for(d: &Derivation, reader: Reader) -> Doc {
     PLAIN.with(|p| p.set(!d.intermediates.is_empty()));
-    let out = doc_of(d);
+    let out = doc_of(d, reader == Reader::All);
     PLAIN.with(|p| p.set(false));
+    MEMO.with(|m| m.borrow_mut().clear());
     out
 }
 
-fn doc_of(d: &Derivation) -> Doc {
+/// [`v`] where `keep`, else empty.
+fn v_if(keep: bool, xs: &[Atom]) -> Vec<Expr> {
+    if keep {
+        v(xs)
+    } else {
+        Vec::new()
+    }
+}
+
+/// [`m`] where `keep`, else empty.
+fn m_if(keep: bool, xs: &Matrix) -> ExprMatrix {
+    if keep {
+        m(xs)
+    } else {
+        Vec::new()
+    }
+}
+
+fn doc_of(d: &Derivation, all: bool) -> Doc {
     let model = &d.model;
     let s = &d.kinematics.symbols;
     let bodies = d
@@ -285,34 +336,34 @@ fn doc_of(d: &Derivation) -> Doc {
             name: b.name.clone(),
             position: v(&b.point.position),
             jacobian: m(&b.point.jacobian),
-            jacobian_t: v(&b.point.jacobian_t),
-            k_matrix: m(&b.point.k_matrix),
-            velocity: v(&b.point.velocity),
-            rotation: b.rotation.as_ref().map(|r| m3(&r.a_ik)),
-            angular_velocity: b.rotation.as_ref().map(|r| v(&r.omega)),
-            angular_velocity_body: b.rotation.as_ref().map(|r| v(&r.omega_body)),
-            acceleration: v(&b.point.acceleration),
-            rotation_jacobian: b.rotation.as_ref().map(|r| m(&r.jacobian)),
-            rotation_jacobian_body: b.rotation.as_ref().map(|r| m(&r.jacobian_body)),
-            angular_acceleration: b.rotation.as_ref().map(|r| v(&r.angular_acceleration)),
+            jacobian_t: v_if(all, &b.point.jacobian_t),
+            k_matrix: m_if(all, &b.point.k_matrix),
+            velocity: v_if(all, &b.point.velocity),
+            rotation: b.rotation.as_ref().filter(|_| all).map(|r| m3(&r.a_ik)),
+            angular_velocity: b.rotation.as_ref().filter(|_| all).map(|r| v(&r.omega)),
+            angular_velocity_body: b.rotation.as_ref().filter(|_| all).map(|r| v(&r.omega_body)),
+            acceleration: v_if(all, &b.point.acceleration),
+            rotation_jacobian: b.rotation.as_ref().filter(|_| all).map(|r| m(&r.jacobian)),
+            rotation_jacobian_body: b.rotation.as_ref().filter(|_| all).map(|r| m(&r.jacobian_body)),
+            angular_acceleration: b.rotation.as_ref().filter(|_| all).map(|r| v(&r.angular_acceleration)),
         })
         .collect();
     let linear = d.linearized.as_ref().map(|l| LinearDoc {
         reference: v(&l.reference),
         reference_inputs: v(&l.reference_inputs),
         time_variant: l.time_variant,
-        residual: v(&l.residual),
+        residual: v_if(all, &l.residual),
         m: m(&l.m),
         c: m(&l.c),
         g: m(&l.g),
         k: m(&l.k),
         n: m(&l.n),
         f: m(&l.f),
-        a: l.a.as_ref().map(m),
-        b: l.b.as_ref().map(m),
+        a: l.a.as_ref().filter(|_| all).map(m),
+        b: l.b.as_ref().filter(|_| all).map(m),
         outputs: model.outputs.iter().map(|(n, _)| n.clone()).collect(),
-        c_meas: m(&l.c_meas),
-        d_meas: m(&l.d_meas),
+        c_meas: m_if(all, &l.c_meas),
+        d_meas: m_if(all, &l.d_meas),
         warnings: l.warnings.clone(),
         constrained: l.constrained.as_ref().map(|cl| ConstrainedLinearDoc {
             positions: cl.positions.clone(),
@@ -368,10 +419,10 @@ fn doc_of(d: &Derivation) -> Doc {
             mass_matrix: m(&c.mass_matrix),
             h: v(&c.h),
             generalized_forces: v(&c.q),
-            nonholonomic: v(&c.nonholonomic),
-            forces: v(&c.forces),
+            nonholonomic: v_if(all, &c.nonholonomic),
+            forces: v_if(all, &c.forces),
         }),
-        qdot_quadratic: v(&d.kinematics.qdot_quadratic),
+        qdot_quadratic: v_if(all, &d.kinematics.qdot_quadratic),
         frames_of_interest: d
             .kinematics
             .frames_of_interest
