@@ -142,8 +142,10 @@ pub fn to_atom(e: &Expr) -> Atom {
         Expr::Num(n, d) => num(*n, *d),
         Expr::Pi => Atom::var(Symbol::PI),
         Expr::Sym(s) => var(s),
-        Expr::Add(xs) => xs.iter().fold(Atom::new(), |acc, x| acc + to_atom(x)),
-        Expr::Mul(xs) => xs.iter().fold(Atom::num(1), |acc, x| acc * to_atom(x)),
+        // One n-way merge each (Symbolica's `add_many`/`mul_many`), not one normalisation
+        // of the growing partial result per operand.
+        Expr::Add(xs) => Atom::add_many(xs.iter().map(to_atom).collect::<Vec<_>>().iter()),
+        Expr::Mul(xs) => Atom::mul_many(xs.iter().map(to_atom).collect::<Vec<_>>().iter()),
         Expr::Pow(b, x) => to_atom(b).pow(to_atom(x)),
         Expr::Fun(f, xs) => {
             let arg = to_atom(&xs[0]);
@@ -434,20 +436,13 @@ pub fn d_symbol(a: &Atom, s: Symbol) -> Atom {
     a.derivative(s)
 }
 
-/// The sum of the atoms, added pairwise so that long sums cost O(N log N) merges.
-pub fn sum(mut xs: Vec<Atom>) -> Atom {
-    while xs.len() > 1 {
-        let mut next = Vec::with_capacity(xs.len().div_ceil(2));
-        let mut it = xs.into_iter();
-        while let Some(a) = it.next() {
-            next.push(match it.next() {
-                Some(b) => a + b,
-                None => a,
-            });
-        }
-        xs = next;
+/// The sum of the atoms, in one n-way merge (Symbolica's `add_many`).
+pub fn sum(xs: Vec<Atom>) -> Atom {
+    match xs.len() {
+        0 => Atom::new(),
+        1 => xs.into_iter().next().unwrap_or_default(),
+        _ => Atom::add_many(xs.iter()),
     }
-    xs.pop().unwrap_or_default()
 }
 
 /// The indices of the names that occur in the atom, in the order of `names`.
