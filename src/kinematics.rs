@@ -241,11 +241,31 @@ fn body(s: &Symbols, m: &Model, b: &Body, frames: &[Rotation]) -> BodyKinematics
 /// The kinematics of a point given by its inertial position.
 pub fn point(s: &Symbols, r: &V3) -> PointKinematics {
     let position = r.clone().map(|x| simplify(&x));
-    let jacobian: Matrix = position.iter().map(|x| s.q.iter().map(|q| simplify(&cas::d(x, q))).collect()).collect();
+    let jacobian: Matrix = position
+        .iter()
+        .map(|x| {
+            let deps = cas::depends_on(x, &s.q);
+            (0..s.q.len())
+                .map(|j| if deps.contains(&j) { simplify(&cas::d(x, &s.q[j])) } else { Atom::new() })
+                .collect()
+        })
+        .collect();
     let jacobian_t = position.clone().map(|x| simplify(&cas::d(&x, &s.t)));
+    // ∂J_i/∂q_j is taken only where the entry J_i contains q_j (else it is zero): a
+    // chain's entries each hold few coordinates, and K_rq has f(f+1)/2 columns.
     let k_matrix: Matrix = jacobian
         .iter()
-        .map(|row| s.pairs().into_iter().map(|(i, j)| simplify(&cas::d(&row[i], &s.q[j]))).collect())
+        .map(|row| {
+            let deps: Vec<Vec<usize>> = row.iter().map(|x| cas::depends_on(x, &s.q)).collect();
+            let entry = |i: usize, j: usize| {
+                if deps[i].contains(&j) {
+                    simplify(&cas::d(&row[i], &s.q[j]))
+                } else {
+                    Atom::new()
+                }
+            };
+            s.pairs().into_iter().map(|(i, j)| entry(i, j)).collect()
+        })
         .collect();
     let qd = s.qd_atoms();
     let velocity: V3 = std::array::from_fn(|i| simplify(&(dot(&jacobian[i], &qd) + &jacobian_t[i])));
