@@ -13,12 +13,24 @@
 //! [`Evaluator`] binds a program to a [`Layout`] of a model's symbols: parameters,
 //! coordinates, velocities, accelerations, inputs and time, each a slot.
 //!
+//! [`Program::eval`] runs native code where it can (feature `jit`, on by default: the
+//! instruction list translated to machine code by Cranelift, equal to the interpreter
+//! bit for bit) and the interpreter otherwise. A program is interpreted for its first
+//! [`JIT_AFTER`] evaluations and translated at the next one, so a program evaluated a
+//! few times (a numeric section, an equilibrium's residual) never pays for the
+//! translation; a caller that knows better ([`Program::prefer_native`]: a simulation's
+//! right-hand side) translates at the first evaluation.
+//! `EOMGEN_EVALUATOR=interpreter` keeps every program interpreted, `native` translates
+//! each at its first evaluation ([`Backend`]). [`Program::jacobian`] is interpreted.
+//!
 //! Symbolica's own `ExpressionEvaluator` is not used here: the evaluator must also give
 //! forward-mode derivatives by chosen inputs, and it evaluates our own [`Expr`] trees,
 //! so that no Symbolica state is needed while a simulation runs.
 
-use std::cell::RefCell;
+use std::cell::{Cell, RefCell};
 use std::collections::HashMap;
+use std::sync::Arc;
+use std::time::Duration;
 
 use symbolica::atom::Atom;
 
@@ -26,6 +38,63 @@ use crate::cas;
 use crate::expr::{Expr, Func};
 use crate::model::Model;
 use crate::Derivation;
+
+#[cfg(feature = "jit")]
+mod native;
+
+/// How many evaluations a program is interpreted for before [`Backend::Auto`]
+/// translates it to native code. Translating costs about as much as this many
+/// interpreted evaluations, whatever the size of the program (4 to 9 µs against 7 to 16
+/// ns per instruction: the UR5's right-hand side and the bicycle's, BENCHMARKS.md), so a
+/// program evaluated fewer times never pays for it and one evaluated more pays at most
+/// twice what the better choice would have cost.
+pub const JIT_AFTER: usize = 500;
+
+/// Which code [`Program::eval`] runs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Backend {
+    /// Interpreted for the first [`JIT_AFTER`] evaluations, native code after.
+    Auto,
+    /// The interpreter only.
+    Interpreter,
+    /// Native code from the first evaluation.
+    Native,
+}
+
+impl Backend {
+    /// The backend `EOMGEN_EVALUATOR` asks for (`auto`, `interpreter` or `native`);
+    /// unset or empty is [`Backend::Auto`].
+    pub fn from_env() -> Result<Backend, CompileError> {
+        match std::env::var("EOMGEN_EVALUATOR") {
+            Err(std::env::VarError::NotPresent) => Ok(Backend::Auto),
+            Ok(v) => match v.as_str() {
+                "" | "auto" => Ok(Backend::Auto),
+                "interpreter" => Ok(Backend::Interpreter),
+                "native" => Ok(Backend::Native),
+                _ => Err(CompileError::Backend(v)),
+            },
+            Err(std::env::VarError::NotUnicode(v)) => Err(CompileError::Backend(v.to_string_lossy().into_owned())),
+        }
+    }
+}
+
+/// The native code of a program, once asked for.
+#[derive(Clone, Debug)]
+enum Native {
+    /// Not translated (yet).
+    Pending,
+    /// Translated, in this time.
+    #[cfg_attr(not(feature = "jit"), allow(dead_code))]
+    Ready(Arc<NativeCode>, Duration),
+    /// Not available: the feature is off, the target unsupported, or the translation
+    /// failed (the reason).
+    Unavailable(String),
+}
+
+#[cfg(feature = "jit")]
+type NativeCode = native::Code;
+#[cfg(not(feature = "jit"))]
+type NativeCode = ();
 
 /// One instruction; its result goes to the register of its own index.
 #[derive(Clone, Debug)]
@@ -89,8 +158,14 @@ impl Ins {
 pub struct Program {
     ins: Vec<Ins>,
     outputs: Vec<usize>,
+    /// One more than the largest slot loaded.
+    #[cfg_attr(not(feature = "jit"), allow(dead_code))]
+    slots: usize,
     regs: RefCell<Vec<f64>>,
     duals: RefCell<Vec<f64>>,
+    backend: Backend,
+    evals: Cell<usize>,
+    native: RefCell<Native>,
 }
 
 /// Where a symbol's value comes from.
@@ -116,6 +191,9 @@ pub enum CompileError {
     /// `atan2` with one argument.
     #[error("atan2 needs two arguments")]
     Atan2Arguments,
+    /// `EOMGEN_EVALUATOR` names no backend.
+    #[error("`EOMGEN_EVALUATOR` is `{0}`, not a backend\nhint: set it to `auto` (the default), `native` or `interpreter`, or unset it")]
+    Backend(String),
 }
 
 struct Compiler<'a> {
@@ -219,7 +297,56 @@ impl Program {
         let outputs = exprs.iter().map(|e| c.compile(e)).collect::<Result<Vec<_>, _>>()?;
         let (ins, outputs) = prune(c.ins, outputs);
         let n = ins.len();
-        Ok(Program { ins, outputs, regs: RefCell::new(vec![0.0; n]), duals: RefCell::new(Vec::new()) })
+        let slots = ins.iter().filter_map(|i| if let Ins::Load(s) = i { Some(s + 1) } else { None }).max().unwrap_or(0);
+        Ok(Program {
+            ins,
+            outputs,
+            slots,
+            regs: RefCell::new(vec![0.0; n]),
+            duals: RefCell::new(Vec::new()),
+            backend: Backend::from_env()?,
+            evals: Cell::new(0),
+            native: RefCell::new(Native::Pending),
+        })
+    }
+
+    /// The program with `backend` instead of the one `EOMGEN_EVALUATOR` chose (its
+    /// native code, if any, dropped).
+    pub fn with_backend(mut self, backend: Backend) -> Program {
+        self.backend = backend;
+        self.evals.set(0);
+        self.native = RefCell::new(Native::Pending);
+        self
+    }
+
+    /// Translates at the first evaluation, where the backend is [`Backend::Auto`]: for a
+    /// caller that knows it will evaluate the program many times (a simulation).
+    pub fn prefer_native(&mut self) {
+        if self.backend == Backend::Auto {
+            self.backend = Backend::Native;
+        }
+    }
+
+    /// The backend asked for.
+    pub fn backend(&self) -> Backend {
+        self.backend
+    }
+
+    /// How long the translation to native code took, if [`Program::eval`] runs native
+    /// code now.
+    pub fn native_time(&self) -> Option<Duration> {
+        match &*self.native.borrow() {
+            Native::Ready(_, t) => Some(*t),
+            _ => None,
+        }
+    }
+
+    /// Why there is no native code, if it was asked for and is not available.
+    pub fn native_unavailable(&self) -> Option<String> {
+        match &*self.native.borrow() {
+            Native::Unavailable(why) => Some(why.clone()),
+            _ => None,
+        }
     }
 
     /// The number of instructions.
@@ -237,8 +364,70 @@ impl Program {
         self.outputs.len()
     }
 
-    /// Evaluates every output at `slots` into `out`.
+    /// Evaluates every output at `slots` into `out` (up to the shorter of the two),
+    /// by native code or the interpreter ([`Backend`]): the same values.
     pub fn eval(&self, slots: &[f64], out: &mut [f64]) {
+        if let Native::Ready(code, _) = &*self.native.borrow() {
+            return self.run(code, slots, out);
+        }
+        if self.native_due() {
+            self.translate();
+            return self.eval(slots, out);
+        }
+        self.interpret(slots, out)
+    }
+
+    /// Counts an evaluation; whether to translate now.
+    fn native_due(&self) -> bool {
+        if !matches!(*self.native.borrow(), Native::Pending) {
+            return false;
+        }
+        let n = self.evals.get() + 1;
+        self.evals.set(n);
+        match self.backend {
+            Backend::Interpreter => false,
+            Backend::Native => true,
+            Backend::Auto => n > JIT_AFTER,
+        }
+    }
+
+    /// Translates the program to native code, or records why not.
+    fn translate(&self) {
+        #[cfg(feature = "jit")]
+        let state = {
+            let start = std::time::Instant::now();
+            match native::compile(&self.ins, &self.outputs, true) {
+                Ok(code) => Native::Ready(Arc::new(code), start.elapsed()),
+                Err(why) => Native::Unavailable(why),
+            }
+        };
+        #[cfg(not(feature = "jit"))]
+        let state = Native::Unavailable("eomgen was built without the feature `jit`".to_string());
+        *self.native.borrow_mut() = state;
+    }
+
+    #[cfg(feature = "jit")]
+    fn run(&self, code: &NativeCode, slots: &[f64], out: &mut [f64]) {
+        assert!(slots.len() >= self.slots, "{} slots given, the program loads {}", slots.len(), self.slots);
+        let n = self.outputs.len();
+        if out.len() >= n {
+            // SAFETY: `slots` holds every slot loaded and `out` every output.
+            unsafe { code.call(slots.as_ptr(), out.as_mut_ptr()) }
+        } else {
+            let mut all = vec![0.0; n];
+            // SAFETY: as above, into a buffer of every output.
+            unsafe { code.call(slots.as_ptr(), all.as_mut_ptr()) }
+            out.copy_from_slice(&all[..out.len()]);
+        }
+    }
+
+    #[cfg(not(feature = "jit"))]
+    fn run(&self, _: &NativeCode, slots: &[f64], out: &mut [f64]) {
+        self.interpret(slots, out)
+    }
+
+    /// [`Program::eval`] by the interpreter, whatever the backend: the reference.
+    pub fn interpret(&self, slots: &[f64], out: &mut [f64]) {
         let mut regs = self.regs.borrow_mut();
         let r = regs.as_mut_slice();
         for k in 0..self.ins.len() {
@@ -538,6 +727,11 @@ impl Evaluator {
     /// The compiled program.
     pub fn program(&self) -> &Program {
         &self.program
+    }
+
+    /// See [`Program::prefer_native`].
+    pub fn prefer_native(&mut self) {
+        self.program.prefer_native()
     }
 
     /// Evaluates every expression at `slots` (see [`Layout`]).

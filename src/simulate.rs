@@ -125,6 +125,10 @@ pub struct Trajectory {
     pub constraints: Option<ConstraintReport>,
     /// The instruction counts of the compiled right-hand side and energies.
     pub instructions: (usize, usize),
+    /// How long translating the right-hand side to native code took, if it ran as
+    /// native code (after its first [`crate::evaluator::JIT_AFTER`] evaluations); `None`
+    /// if it was interpreted throughout.
+    pub native: Option<std::time::Duration>,
 }
 
 /// How well the constraints held along a constrained simulation.
@@ -316,6 +320,16 @@ impl Simulator {
             rheonomic,
             singular: RefCell::new(None),
         })
+    }
+
+    /// Every compiled program: the rhs, the energies and, of a constrained model,
+    /// q̇ = T q̇_i + τ, Φ, Ψ and the constraint forces.
+    pub fn programs(&self) -> Vec<&crate::evaluator::Program> {
+        let mut p = vec![self.rhs.program(), self.energy.program()];
+        if let Some(c) = &self.constrained {
+            p.extend([c.velocity.program(), c.phi.program(), c.psi.program(), c.forces.program()]);
+        }
+        p
     }
 
     /// The instruction counts of the two programs (rhs, energies).
@@ -538,7 +552,13 @@ fn dopri5<'a>(
 /// by Newton's method. `o.initial` must then lie on the constraints
 /// ([`consistent_initial`]).
 pub fn run(d: &Derivation, o: &Options, progress: &mut dyn FnMut(f64)) -> Result<Trajectory, Error> {
-    let sim = Simulator::new(d, &o.inputs)?;
+    let mut sim = Simulator::new(d, &o.inputs)?;
+    // Dormand–Prince takes 6 evaluations a step, at least a step per output interval
+    // of a constrained model: where that many evaluations pay for the translation to
+    // native code, the rhs is translated before the first (else after JIT_AFTER).
+    if 6.0 * (o.t_end / o.dt_out) >= crate::evaluator::JIT_AFTER as f64 {
+        sim.rhs.prefer_native();
+    }
     let f = sim.f;
     if o.initial.len() != 2 * f {
         let message = format!("{} values for {} coordinates and velocities", o.initial.len(), 2 * f);
@@ -573,6 +593,7 @@ pub fn run(d: &Derivation, o: &Options, progress: &mut dyn FnMut(f64)) -> Result
         forces: Vec::new(),
         constraints: None,
         instructions: sim.sizes(),
+        native: None,
     };
     let push = |traj: &mut Trajectory, t: f64, z: &[f64]| -> Result<(), Error> {
         if z.iter().any(|x| !x.is_finite()) {
@@ -611,6 +632,7 @@ pub fn run(d: &Derivation, o: &Options, progress: &mut dyn FnMut(f64)) -> Result
             }
             push(&mut traj, t, y.as_slice())?;
         }
+        traj.native = sim.rhs.program().native_time();
         return Ok(traj);
     };
     let nh = r.holonomic.len();
@@ -649,6 +671,7 @@ pub fn run(d: &Derivation, o: &Options, progress: &mut dyn FnMut(f64)) -> Result
     let c = traj.constraints.get_or_insert_with(ConstraintReport::default);
     c.drift = report.drift;
     c.projections = report.projections;
+    traj.native = sim.rhs.program().native_time();
     Ok(traj)
 }
 

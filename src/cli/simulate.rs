@@ -115,8 +115,12 @@ pub fn run(args: &Args) -> ExitCode {
     for w in simulate::limit_warnings(&d, &traj) {
         eprintln!("warning: {w}");
     }
+    let code = match traj.native {
+        Some(t) => format!("native code, translated in {:.1} ms", 1e3 * t.as_secs_f64()),
+        None => "interpreted".to_string(),
+    };
     eprintln!(
-        "integration: {seconds:.3} s, {:.3} µs per rhs evaluation (compiled evaluator of {} instructions, outputs included)",
+        "integration: {seconds:.3} s, {:.3} µs per rhs evaluation (compiled evaluator of {} instructions, outputs included; {code})",
         1e6 * seconds / f64::from(traj.steps.2.max(1)),
         traj.instructions.0
     );
