@@ -51,10 +51,10 @@ bench() { # model initial name
 }
 bench "$out/robot.json" "$initial" robot
 cp "$out/robot.auto.csv" "$out/robot.csv"
+# The Whipple bicycle (constrained: the reduced equations, Φ, Ψ and the forces) at 5 m/s
+# with a roll-rate disturbance.
+bench examples/constrained/bicycle.json '{"thR_dot": -16.666666666666668, "phi_dot": 0.5}' bicycle
 python3 benches/simulate/pinocchio_dop853.py "$urdf" --t-end 10 --rtol 1e-8 --atol 1e-10 --initial "$initial" \
     --compare "$out/robot.csv" --runs 3
 # The generated rhs per call (and Pinocchio's compiled aba), as benches/rhs.sh measures them.
 benches/rhs.sh "$urdf" 1 | grep -E "^(eomgen rhs:|pinocchio aba|rhs qdd)"
-# The Whipple bicycle (constrained: the reduced equations, Φ, Ψ and the forces) at 5 m/s
-# with a roll-rate disturbance.
-bench examples/constrained/bicycle.json '{"thR_dot": -16.666666666666668, "phi_dot": 0.5}' bicycle
