@@ -44,7 +44,7 @@ mod native;
 
 /// How many evaluations a program is interpreted for before [`Backend::Auto`]
 /// translates it to native code. Translating costs about as much as this many
-/// interpreted evaluations, whatever the size of the program (4 to 9 µs against 7 to 16
+/// interpreted evaluations, whatever the size of the program (3 to 9 µs against 4 to 16
 /// ns per instruction: the UR5's right-hand side and the bicycle's, BENCHMARKS.md), so a
 /// program evaluated fewer times never pays for it and one evaluated more pays at most
 /// twice what the better choice would have cost.

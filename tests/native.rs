@@ -239,3 +239,62 @@ fn a_bad_eomgen_evaluator_names_the_backends() {
     assert_eq!(interpreted.backend(), Backend::Interpreter);
     assert_eq!(Backend::from_env(), Ok(Backend::Auto));
 }
+
+/// The timings of BENCHMARKS.md ("Native code for the evaluator"), not a check:
+/// `cargo test --release --test native -- --ignored --nocapture` (under the Symbolica
+/// lock). The rhs program of the UR5 and of the bicycle, translated and evaluated by
+/// each backend, and the UR5's `Simulator::derivative` with each.
+#[test]
+#[ignore]
+fn timings() {
+    use std::time::Instant;
+    let best = |n: usize, f: &mut dyn FnMut()| {
+        (0..5)
+            .map(|_| {
+                let t0 = Instant::now();
+                (0..n).for_each(|_| f());
+                t0.elapsed().as_secs_f64() / n as f64 * 1e6
+            })
+            .fold(f64::INFINITY, f64::min)
+    };
+    let urdf = eomgen::import::urdf::import_file(&path("tests/data/ur5_robot.urdf")).unwrap();
+    let ur5 = derive(eomgen::model::from_str(&urdf.json).unwrap());
+    let bicycle = derive(eomgen::model::load(&path("examples/constrained/bicycle.json")).unwrap());
+    for (name, d) in [("UR5", &ur5), ("bicycle", &bicycle)] {
+        let sim = eomgen::simulate::Simulator::new(d, &[]).unwrap();
+        let p = sim.programs()[0].clone();
+        let mut s = Layout::of(&d.model).defaults(&d.model);
+        let np = d.model.parameters.len();
+        for (i, v) in s[np..].iter_mut().enumerate() {
+            *v = 0.1 * (i as f64 + 1.0).sin();
+        }
+        let mut out = vec![0.0; p.outputs()];
+        let mut translations = Vec::new();
+        let mut native = f64::INFINITY;
+        for _ in 0..5 {
+            let n = p.clone().with_backend(Backend::Native);
+            n.eval(&s, &mut out);
+            translations.push(n.native_time().unwrap().as_secs_f64() * 1e3);
+            native = native.min(best(20_000, &mut || n.eval(&s, &mut out)));
+        }
+        translations.sort_by(f64::total_cmp);
+        let i = p.clone().with_backend(Backend::Interpreter);
+        let interpreted = best(2_000, &mut || i.eval(&s, &mut out));
+        println!(
+            "{name}: {} instructions, translation min {:.2} ms, median {:.2} ms; eval native {native:.3} µs, interpreted {interpreted:.3} µs (best of 5)",
+            p.len(),
+            translations[0],
+            translations[2]
+        );
+    }
+    let f = ur5.model.coordinates.len();
+    let z: Vec<f64> = (0..2 * f + 2).map(|i| 0.1 * (i as f64 + 1.0).sin()).collect();
+    let mut dz = vec![0.0; z.len()];
+    for backend in ["native", "interpreter"] {
+        std::env::set_var("EOMGEN_EVALUATOR", backend);
+        let sim = eomgen::simulate::Simulator::new(&ur5, &[]).unwrap();
+        std::env::remove_var("EOMGEN_EVALUATOR");
+        let t = best(20_000, &mut || sim.derivative(0.0, &z, &mut dz));
+        println!("UR5: Simulator::derivative ({backend}) {t:.3} µs (best of 5)");
+    }
+}
