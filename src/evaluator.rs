@@ -63,7 +63,8 @@ pub enum Backend {
 
 impl Backend {
     /// The backend `EOMGEN_EVALUATOR` asks for (`auto`, `interpreter` or `native`);
-    /// unset or empty is [`Backend::Auto`].
+    /// unset or empty is [`Backend::Auto`]. Another value is an error here (the command
+    /// line reports it and stops); [`Program::compile`] takes [`Backend::Auto`] for it.
     pub fn from_env() -> Result<Backend, CompileError> {
         match std::env::var("EOMGEN_EVALUATOR") {
             Err(std::env::VarError::NotPresent) => Ok(Backend::Auto),
@@ -191,7 +192,7 @@ pub enum CompileError {
     /// `atan2` with one argument.
     #[error("atan2 needs two arguments")]
     Atan2Arguments,
-    /// `EOMGEN_EVALUATOR` names no backend.
+    /// `EOMGEN_EVALUATOR` names no backend ([`Backend::from_env`]).
     #[error("`EOMGEN_EVALUATOR` is `{0}`, not a backend\nhint: set it to `auto` (the default), `native` or `interpreter`, or unset it")]
     Backend(String),
 }
@@ -304,14 +305,15 @@ impl Program {
             slots,
             regs: RefCell::new(vec![0.0; n]),
             duals: RefCell::new(Vec::new()),
-            backend: Backend::from_env()?,
+            backend: Backend::from_env().unwrap_or(Backend::Auto),
             evals: Cell::new(0),
             native: RefCell::new(Native::Pending),
         })
     }
 
-    /// The program with `backend` instead of the one `EOMGEN_EVALUATOR` chose (its
-    /// native code, if any, dropped).
+    /// The program with `backend` instead of the one `EOMGEN_EVALUATOR` chose at
+    /// compile time (`auto` where it names none: the command line refuses such a
+    /// value, see [`Backend::from_env`]); its native code, if any, is dropped.
     pub fn with_backend(mut self, backend: Backend) -> Program {
         self.backend = backend;
         self.evals.set(0);

@@ -558,3 +558,29 @@ fn auto_dependents_are_reported() {
     let o = eomgen(&["simulate", model.to_str().unwrap(), "--t-end", "0.05", "-o", csv.to_str().unwrap()]);
     assert!(o.status.success() && stderr(&o).contains(note), "{}", stderr(&o));
 }
+
+/// `EOMGEN_EVALUATOR`: a misspelt backend stops the command with the three names;
+/// `simulate` with native code (the default) and with the interpreter writes the same
+/// CSV byte for byte, and its report says which code ran.
+#[test]
+fn eomgen_evaluator_chooses_the_code_and_a_bad_value_is_refused() {
+    let run = |backend: &str, args: &[&str]| {
+        Command::new(env!("CARGO_BIN_EXE_eomgen")).env("EOMGEN_EVALUATOR", backend).args(args).output().unwrap()
+    };
+    let dir = temp_dir("evaluator");
+    let csv = |b: &str| dir.join(format!("{b}.csv")).to_str().unwrap().to_string();
+    let model = example("double_pendulum");
+    let o = run("jit", &["simulate", &model, "-o", &csv("jit")]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains(
+        "error: `EOMGEN_EVALUATOR` is `jit`, not a backend\nhint: set it to `auto` (the default), `native` or `interpreter`, or unset it"
+    ));
+    let initial = r#"{"phi1": 0.5}"#;
+    for b in ["auto", "interpreter"] {
+        let o = run(b, &["simulate", &model, "-o", &csv(b), "--t-end", "2", "--initial", initial]);
+        assert!(o.status.success(), "{b}: {}", stderr(&o));
+        let said = if b == "auto" { "; native code, translated in" } else { "; interpreted)" };
+        assert!(cfg!(not(feature = "jit")) || stderr(&o).contains(said), "{b}: {}", stderr(&o));
+    }
+    assert_eq!(std::fs::read(csv("auto")).unwrap(), std::fs::read(csv("interpreter")).unwrap());
+}

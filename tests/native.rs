@@ -225,12 +225,13 @@ fn a_short_output_buffer_gets_the_first_outputs() {
 fn a_bad_eomgen_evaluator_names_the_backends() {
     std::env::set_var("EOMGEN_EVALUATOR", "jit");
     let got = Backend::from_env();
-    let compiled = Program::compile(&[Expr::sym("a")], &symbols()).map(|_| ());
+    // The library takes `auto` for it (the command line refuses it: tests/cli.rs).
+    let compiled = Program::compile(&[Expr::sym("a")], &symbols()).map(|p| p.backend());
     std::env::set_var("EOMGEN_EVALUATOR", "interpreter");
     let interpreted = Program::compile(&[Expr::sym("a")], &symbols()).unwrap();
     std::env::remove_var("EOMGEN_EVALUATOR");
     assert_eq!(got, Err(CompileError::Backend("jit".into())));
-    assert_eq!(compiled, Err(CompileError::Backend("jit".into())));
+    assert_eq!(compiled, Ok(Backend::Auto));
     let msg = CompileError::Backend("jit".into()).to_string();
     assert_eq!(
         msg,

@@ -52,6 +52,11 @@ pub fn run() -> ExitCode {
             return ExitCode::from(code);
         }
     };
+    // A misspelt backend stops every command here, before any work (the library takes
+    // `auto` for it).
+    if let Err(e) = eomgen::evaluator::Backend::from_env() {
+        return fail(&e);
+    }
     match cli.command {
         Command::Check(a) => check::run(&a),
         Command::Derive(a) => derive::run(&a),
