@@ -3,11 +3,8 @@
 //!
 //! The point is the one of the rolling rows (`constraints::rows`): with the wheel's
 //! centre C, its symmetry axis e = A_IK e_axis, rim radius R, tube radius ρ and the
-//! plane's unit normal n, s = n·e and u = n − s e,
-//!
-//!     P = C − R u/|u| − ρ n,   |u| = √(1 − s²),
-//!
-//! placed from C with that inertial offset. It is a geometric point: as the wheel rolls
+//! plane's unit normal n, s = n·e and u = n − s e: P = C − R u/|u| − ρ n with
+//! |u| = √(1 − s²), placed from C with that inertial offset. It is a geometric point: as the wheel rolls
 //! it moves along the rim and along the ground. Positions, `coincide` rows and frames of
 //! interest read it as such (its velocity is that of the track's point).
 //!
