@@ -80,14 +80,7 @@ pub(crate) fn rows(m: &Model, s: &Symbols, g: &mut dyn Geometry) -> Rows {
         let frame = body.frame.expect("validated: a wheel has a frame");
         let (centre, jc, jtc) = g.point(Site::Body(r.body));
         let (a, jw, wt) = g.frame(frame);
-        let normal: V3 = r.normal.clone().map(|e| cas::to_atom(&e));
-        let length = dot(&normal, &normal);
-        let n: V3 = if length == Atom::num(1) {
-            normal
-        } else {
-            let inv = length.pow(Atom::num((-1, 2)));
-            scale3(&inv, &normal)
-        };
+        let n = unit_normal(r);
         let e = column(&a, r.axis.index());
         let sn = g.name(cas::expand(&dot(&n, &e)), &format!("s_{}", body.name));
         let width = g.name((Atom::num(1) - &sn * &sn).pow(Atom::num((1, 2))), &format!("w_{}", body.name));
@@ -124,6 +117,18 @@ pub(crate) fn rows(m: &Model, s: &Symbols, g: &mut dyn Geometry) -> Rows {
         out.nonholonomic.push(((coefficients, cas::expand(&dot(&jt, &d))), format!("constraints.velocity[{i}]")));
     }
     out
+}
+
+/// The plane's normal of a rolling wheel, made unit.
+pub(crate) fn unit_normal(r: &crate::model::Rolling) -> V3 {
+    let normal: V3 = r.normal.clone().map(|e| cas::to_atom(&e));
+    let length = dot(&normal, &normal);
+    if length == Atom::num(1) {
+        normal
+    } else {
+        let inv = length.pow(Atom::num((-1, 2)));
+        scale3(&inv, &normal)
+    }
 }
 
 /// Ψ = A q̇ + a of a nonholonomic row.

@@ -293,8 +293,13 @@ fn numeric_pivots(m: &Model, tape: &Tape, dependent: &[String], a_d: &Matrix) ->
         }
         None => samples.into_iter().find(regular).expect("a regular sample"),
     };
-    // Partial pivoting: at each column the largest remaining entry.
-    let mut x = at;
+    Ok(pivot_order(at))
+}
+
+/// The row order of a partially pivoted elimination of `x` (at each column the largest
+/// remaining entry).
+pub(crate) fn pivot_order(mut x: nalgebra::DMatrix<f64>) -> Vec<usize> {
+    let k = x.nrows();
     let mut order: Vec<usize> = (0..k).collect();
     for col in 0..k {
         let p = (col..k).max_by(|&i, &j| x[(i, col)].abs().total_cmp(&x[(j, col)].abs())).expect("a row");
@@ -307,7 +312,7 @@ fn numeric_pivots(m: &Model, tape: &Tape, dependent: &[String], a_d: &Matrix) ->
             }
         }
     }
-    Ok(order)
+    order
 }
 
 /// A⁻¹ by Gauss–Jordan elimination on entries, rows taken in `order`.

@@ -217,25 +217,10 @@ fn reference_pivots(model: &Model, named: &Tape, a: &Matrix) -> Option<Vec<usize
     let entries: Vec<(String, Atom)> = named.entries().map(|(n, d)| (n.to_string(), d.clone())).collect();
     let flat: Vec<Atom> = a.iter().flatten().cloned().collect();
     let ev = crate::evaluator::Evaluator::for_model(model, &entries, &flat).ok()?;
-    let mut x = nalgebra::DMatrix::from_row_slice(k, k, &ev.values(&ev.layout.defaults(model)));
-    let scale = x.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-    let mut order: Vec<usize> = (0..k).collect();
-    for col in 0..k {
-        let p = (col..k).max_by(|&i, &j| x[(i, col)].abs().total_cmp(&x[(j, col)].abs()))?;
-        let pivot = x[(p, col)].abs();
-        if pivot.is_nan() || pivot <= 1e-12 * scale {
-            return None;
-        }
-        x.swap_rows(col, p);
-        order.swap(col, p);
-        for r in col + 1..k {
-            let factor = x[(r, col)] / x[(col, col)];
-            for c in col..k {
-                x[(r, c)] -= factor * x[(col, c)];
-            }
-        }
-    }
-    Some(order)
+    let x = nalgebra::DMatrix::from_row_slice(k, k, &ev.values(&ev.layout.defaults(model)));
+    let scale = x.iter().fold(0.0f64, |m, v| m.max(v.abs())).max(1e-300);
+    let det = x.clone().lu().determinant() / scale.powi(k as i32);
+    (det.is_finite() && det.abs() > 1e-12).then(|| super::constrained::pivot_order(x))
 }
 
 /// Whether the matrices of a linear model written in named entries depend on t through

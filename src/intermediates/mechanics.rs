@@ -410,14 +410,7 @@ impl Engine<'_> {
     fn contact_arm(&mut self, r: &crate::model::Rolling, fr: &FrameQ) -> V3 {
         use symbolica::atom::AtomCore;
         let body = &self.m.bodies[r.body].name;
-        let normal: V3 = r.normal.clone().map(|e| cas::to_atom(&e));
-        let length = dot(&normal, &normal);
-        let n: V3 = if length == Atom::num(1) {
-            normal
-        } else {
-            let inv = length.pow(Atom::num((-1, 2)));
-            scale3(&normal, &inv)
-        };
+        let n = crate::constraints::rows::unit_normal(r);
         let e: V3 = std::array::from_fn(|i| fr.a[i][r.axis.index()].clone());
         let sn = self.tape.bind(cas::expand(&dot(&n, &e)), &format!("s_{body}"));
         let width = self.tape.bind((Atom::num(1) - &sn * &sn).pow(Atom::num((1, 2))), &format!("w_{body}"));
