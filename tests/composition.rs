@@ -637,3 +637,36 @@ fn leaving_a_limit_is_a_warning_with_time_and_joint() {
         ]
     );
 }
+
+/// The small-angle and matrix-frame classes on the named-intermediates route (issue 23
+/// item 1: every feature on the one route) through the consumers: the state matrix,
+/// `simulate`, `--equilibrium` and the FRF equal those of the expanded route.
+#[test]
+fn small_angle_and_matrix_classes_on_intermediates_equal_the_expanded_route_in_every_consumer() {
+    for (class, m, start) in small_angle_and_matrix_models() {
+        let (e, i) = (derive_in(m.clone(), Form::Expanded), derive_in(m, Form::Intermediates));
+        assert!(e.intermediates.is_empty() && !i.intermediates.is_empty(), "{class}: the two routes");
+        let a = |d: &Derivation| d.numeric.as_ref().unwrap().state_space.as_ref().unwrap().0.clone();
+        let (ae, ai) = (a(&e), a(&i));
+        assert!((&ae - &ai).amax() <= 1e-10 * (1.0 + ae.amax()), "{class}: A\n{ae}\n{ai}");
+        let run = |d: &Derivation| {
+            let (z, given) = simulate::parse_initial_given(&d.model, Some(start)).unwrap();
+            let (z, _) = simulate::consistent_initial(d, &z, &given).unwrap();
+            simulate::run(d, &sim_options(z, 0.5, 0.05), &mut |_| {}).unwrap_or_else(|err| panic!("{class}: {err}"))
+        };
+        let (te, ti) = (run(&e), run(&i));
+        for (x, y) in te.states.iter().flatten().zip(ti.states.iter().flatten()) {
+            assert!((x - y).abs() <= 1e-8 * (1.0 + x.abs()), "{class}: simulate {x} vs {y}");
+        }
+        let guess = vec![0.05; e.model.dof()];
+        let (qe, qi) = (equilibrium::find(&e, &guess).unwrap(), equilibrium::find(&i, &guess).unwrap());
+        for (x, y) in qe.point.iter().zip(&qi.point) {
+            assert!((x - y).abs() <= 1e-10, "{class}: equilibrium {x} vs {y}");
+        }
+        let freqs = [0.3, 1.0, 3.0];
+        let g = |d: &Derivation| frf::compute(&frf::plant(d, &frf::Excitation::Force).unwrap(), &freqs).magnitude;
+        for (x, y) in g(&e).iter().flatten().flatten().zip(g(&i).iter().flatten().flatten()) {
+            assert!(x.is_finite() && (x - y).abs() <= 1e-9 * (1.0 + x.abs()), "{class}: FRF {x} vs {y}");
+        }
+    }
+}
