@@ -712,3 +712,67 @@ fn a_small_angle_and_matrix_chain_simulates_and_rests_as_expanded() {
         assert_close(a.1, b.1, 1e-8, "pole (imaginary part)");
     }
 }
+
+fn inline_all(a: &symbolica::atom::Atom, list: &[(String, Atom)]) -> symbolica::atom::Atom {
+    let mut out = a.clone();
+    for (n, d) in list.iter().rev() {
+        if eomgen::cas::contains(&out, n) {
+            out = eomgen::cas::subs(&out, &[(n.clone(), d.clone())]);
+        }
+    }
+    eomgen::cas::expand(&out)
+}
+
+/// Issue 23 item 1, a measurement for the next step (the expanded closed forms as a
+/// presentation of the intermediates derivation): every example of examples/models on
+/// intermediates, each entry of M, h, Q, T, V, the bodies' r and J_rq and the linear
+/// matrices inlined (entries substituted last to first), simplified and presented,
+/// against the expanded route's printed form. On 22 Dec 2026: 542 of 546 entries
+/// identical, 9 of 11 models entirely (cuboid_cardan and rotating_roll differ by
+/// sin² + cos² = 1 rewrites). `cargo test --test intermediates -- --ignored --nocapture`.
+#[test]
+#[ignore]
+fn inlined_intermediates_print_as_the_expanded_forms() {
+    let (mut same, mut total, mut models_same) = (0, 0, 0);
+    for (name, m) in common::examples() {
+        let opt = |form| eomgen::Options { form, ..Default::default() };
+        let Ok(e) = eomgen::derive(m.clone(), &opt(eomgen::Form::Expanded)) else { continue };
+        let Ok(i) = eomgen::derive(m.clone(), &opt(eomgen::Form::Intermediates)) else { continue };
+        let all = |d: &eomgen::Derivation| {
+            let mut v: Vec<symbolica::atom::Atom> = d.eom.mass_matrix.iter().flatten().cloned().collect();
+            v.extend(d.eom.h.iter().cloned());
+            v.extend(d.eom.q.iter().cloned());
+            v.push(d.energies.kinetic.clone());
+            v.push(d.energies.potential.clone());
+            for b in &d.kinematics.bodies {
+                v.extend(b.point.position.iter().cloned());
+                v.extend(b.point.jacobian.iter().flatten().cloned());
+            }
+            if let Some(l) = &d.linearized {
+                for m in [&l.m, &l.c, &l.g, &l.k, &l.n, &l.f] {
+                    v.extend(m.iter().flatten().cloned());
+                }
+            }
+            v
+        };
+        let (ent_e, ent_i) = (all(&e), all(&i));
+        assert_eq!(ent_e.len(), ent_i.len(), "{name}");
+        let mut s = 0;
+        for (x, y) in ent_e.iter().zip(&ent_i) {
+            let y = eomgen::simplify::simplify(&inline_all(y, &i.intermediates));
+            let (px, py) = (format!("{}", eomgen::simplify::present(x)), format!("{}", eomgen::simplify::present(&y)));
+            if px == py {
+                s += 1;
+            } else if px.len() < 200 {
+                eprintln!("  {name}: {px}  |  {py}");
+            }
+        }
+        eprintln!("{name}: {s}/{} entries identical", ent_e.len());
+        same += s;
+        total += ent_e.len();
+        if s == ent_e.len() {
+            models_same += 1;
+        }
+    }
+    eprintln!("TOTAL {same}/{total}, models all-identical {models_same}");
+}
