@@ -4,8 +4,8 @@
 //! The point is the one of the rolling rows (`constraints::rows`): with the wheel's
 //! centre C, its symmetry axis e = A_IK e_axis, rim radius R, tube radius ρ and the
 //! plane's unit normal n, s = n·e and u = n − s e: P = C − R u/|u| − ρ n with
-//! |u| = √(1 − s²), placed from C with that inertial offset. It is a geometric point: as the wheel rolls
-//! it moves along the rim and along the ground. Positions, `coincide` rows and frames of
+//! |u| = √(1 − s²), placed from C with that inertial offset. It is a geometric point:
+//! as the wheel rolls it moves along the rim and along the ground. Positions, `coincide` rows and frames of
 //! interest read it as such (its velocity is that of the track's point).
 //!
 //! A force at it (or placed from it) acts on the wheel's material point that is there at
@@ -90,12 +90,12 @@ impl Builder {
     /// velocity and drops the contact points nothing reads.
     pub(super) fn place_contacts(&mut self, m: &mut Model, contacts: &[Contact]) {
         let Some(c) = &m.constraints else { return };
-        let mut arms: Vec<(usize, usize, Vec3)> = Vec::new();
+        let mut arms: Vec<(usize, Vec3)> = Vec::new();
         for k in contacts {
             let Some(r) = c.rolling.get(k.rolling) else { continue };
             let frame = m.bodies[r.body].frame.expect("validated: a wheel has a frame");
             let arm = contact_offset(&m.rotation(frame), r);
-            arms.push((k.point, r.body, arm));
+            arms.push((k.point, arm));
         }
         for (i, v) in c.velocity.iter().enumerate() {
             if let Site::Point(p) = v.point {
@@ -126,16 +126,16 @@ impl Builder {
         if !self.r.problems.is_empty() {
             return; // the model is not used; indices may not match its points
         }
-        for (point, _, arm) in &arms {
+        for (point, arm) in &arms {
             m.points[*point].position.offset = arm.clone();
         }
         drop_unread(m, contacts.iter().map(|k| k.point).collect());
     }
 }
 
-/// Removes the contact points that nothing reads any more (forces at them now act at
-/// the wheel), so that a derivation does not carry their kinematics; the others are
-/// renumbered. Contact points come last in `points`, and no other position is placed
+/// Removes the contact points that nothing names (no force, `coincide`, `velocity` or
+/// frame of interest), so that a derivation does not carry their kinematics; the others
+/// are renumbered. Contact points come last in `points`, and no other position is placed
 /// from them.
 fn drop_unread(m: &mut Model, contacts: Vec<usize>) {
     let Some(first) = contacts.first().copied() else { return };
