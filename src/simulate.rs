@@ -233,6 +233,8 @@ struct Constrained {
     dependent: Vec<String>,
     /// [T (row-major, f × f_i), τ] in q, t.
     velocity: Evaluator,
+    /// The values of `velocity`, kept between evaluations.
+    values: RefCell<Vec<f64>>,
     /// Φ.
     phi: Evaluator,
     /// Ψ.
@@ -253,6 +255,7 @@ pub struct Simulator {
     /// Every slot of [`Layout`].
     slots: RefCell<Vec<f64>>,
     out: RefCell<Vec<f64>>,
+    solve: RefCell<Solve>,
     rheonomic: bool,
     /// The first state at which A_d was singular: (t, q).
     singular: RefCell<Option<(f64, Vec<f64>)>>,
@@ -286,7 +289,9 @@ impl Simulator {
                 exprs.extend(r.q.iter().cloned());
                 let mut velocity = flat(&r.t);
                 velocity.extend(r.tau.iter().cloned());
+                let values = RefCell::new(vec![0.0; velocity.len()]);
                 Some(Constrained {
+                    values,
                     ind: r.independent_index.clone(),
                     hdep: r.holonomic_dependent.clone(),
                     dependent: r.dependent_index.iter().map(|&i| qd[i].clone()).collect(),
@@ -308,10 +313,12 @@ impl Simulator {
                 .iter()
                 .any(|e| cas::contains(e, t));
         let layout = rhs.layout.clone();
+        let fv = constrained.as_ref().map_or(f, |c| c.ind.len());
         let slots = layout.defaults(model);
         Ok(Simulator {
             f,
             out: RefCell::new(vec![0.0; exprs.len()]),
+            solve: RefCell::new(Solve { m: DMatrix::zeros(fv, fv), b: DVector::zeros(fv) }),
             layout,
             rhs,
             energy,
@@ -361,7 +368,8 @@ impl Simulator {
             return true;
         };
         let fi = c.ind.len();
-        let v = c.velocity.values(slots);
+        let mut v = c.values.borrow_mut();
+        c.velocity.eval(slots, &mut v);
         for r in 0..f {
             let x = v[f * fi + r] + (0..fi).map(|k| v[r * fi + k] * z[f + k]).sum::<f64>();
             slots[self.layout.qd(r)] = x;
@@ -387,21 +395,21 @@ impl Simulator {
         }
         let mut out = self.out.borrow_mut();
         self.rhs.eval(&slots, &mut out);
-        let m = || DMatrix::from_row_slice(fv, fv, &out[..fv * fv]);
         let h = &out[fv * fv..fv * fv + fv];
         let (qr, q) = match self.constrained {
             None => (&out[fv * fv + fv..fv * fv + 2 * fv], &out[fv * fv + fv..fv * fv + 2 * fv]),
             Some(_) => (&out[fv * fv + fv..fv * fv + 2 * fv], &out[fv * fv + 2 * fv..fv * fv + 2 * fv + f]),
         };
-        let rhs = DVector::from_fn(fv, |i, _| qr[i] - h[i]);
-        let qdd = match m().cholesky() {
-            Some(c) => c.solve(&rhs),
-            None => m().lu().solve(&rhs).unwrap_or_else(|| DVector::from_element(fv, f64::NAN)),
-        };
+        let mut solve = self.solve.borrow_mut();
+        let Solve { m, b } = &mut *solve;
+        for (i, x) in b.iter_mut().enumerate() {
+            *x = qr[i] - h[i];
+        }
+        solve_into(m, &out[..fv * fv], b);
         for i in 0..f {
             dz[i] = slots[self.layout.qd(i)];
         }
-        dz[f..f + fv].copy_from_slice(qdd.as_slice());
+        dz[f..f + fv].copy_from_slice(b.as_slice());
         dz[f + fv] = (0..f).map(|i| q[i] * dz[i]).sum();
         dz[f + fv + 1] = out[out.len() - 1];
     }
@@ -497,6 +505,43 @@ impl Simulator {
     }
 }
 
+/// The buffers of M q̈ = Q − h, kept between evaluations so that an evaluation
+/// allocates nothing.
+struct Solve {
+    /// M, then its Cholesky factor.
+    m: DMatrix<f64>,
+    /// Q − h, then q̈.
+    b: DVector<f64>,
+}
+
+/// Solves M x = b in place for M given row-major in `values`: by Cholesky, else by LU
+/// (NaN where M is singular), the same arithmetic as `DMatrix::cholesky` and
+/// `Cholesky::solve`; `m` holds the factor after, its storage reused.
+fn solve_into(m: &mut DMatrix<f64>, values: &[f64], b: &mut DVector<f64>) {
+    let n = b.len();
+    let fill = |m: &mut DMatrix<f64>| {
+        for r in 0..n {
+            for c in 0..n {
+                m[(r, c)] = values[r * n + c];
+            }
+        }
+    };
+    fill(m);
+    match std::mem::replace(m, DMatrix::zeros(0, 0)).cholesky() {
+        Some(c) => {
+            c.solve_mut(b);
+            *m = c.unpack_dirty();
+        }
+        None => {
+            *m = DMatrix::zeros(n, n);
+            match DMatrix::from_row_slice(n, n, values).lu().solve(b) {
+                Some(x) => b.copy_from(&x),
+                None => b.fill(f64::NAN),
+            }
+        }
+    }
+}
+
 struct Ode<'a> {
     sim: &'a Simulator,
     progress: RefCell<&'a mut dyn FnMut(f64)>,
@@ -556,8 +601,24 @@ pub fn run(d: &Derivation, o: &Options, progress: &mut dyn FnMut(f64)) -> Result
     // Dormand–Prince takes 6 evaluations a step, at least a step per output interval
     // of a constrained model: where that many evaluations pay for the translation to
     // native code, the rhs is translated before the first (else after JIT_AFTER).
-    if 6.0 * (o.t_end / o.dt_out) >= crate::evaluator::JIT_AFTER as f64 {
+    let intervals = o.t_end / o.dt_out;
+    if 6.0 * intervals >= crate::evaluator::JIT_AFTER as f64 {
         sim.rhs.prefer_native();
+        if let Some(c) = &mut sim.constrained {
+            // q̇ = T q̇_i + τ is evaluated with every rhs.
+            c.velocity.prefer_native();
+        }
+    }
+    // The energies (and of a constrained model Φ, Ψ and the forces) are evaluated at
+    // each output time: where these are JIT_AFTER or more, translating them before the
+    // first saves JIT_AFTER interpreted evaluations.
+    if intervals + 1.0 >= crate::evaluator::JIT_AFTER as f64 {
+        sim.energy.prefer_native();
+        if let Some(c) = &mut sim.constrained {
+            for e in [&mut c.phi, &mut c.psi, &mut c.forces] {
+                e.prefer_native();
+            }
+        }
     }
     let f = sim.f;
     if o.initial.len() != 2 * f {
@@ -909,4 +970,56 @@ pub fn parse_inputs(model: &Model, text: Option<&str>) -> Result<Vec<(String, Ex
         out.push((k.clone(), e));
     }
     Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::solve_into;
+    use nalgebra::{DMatrix, DVector};
+
+    /// What `derivative` solved before the buffers: a new matrix from the row-major
+    /// values, Cholesky, else LU, else NaN.
+    fn reference(values: &[f64], b: &[f64]) -> Vec<f64> {
+        let n = b.len();
+        let m = || DMatrix::from_row_slice(n, n, values);
+        let b = DVector::from_column_slice(b);
+        let x = match m().cholesky() {
+            Some(c) => c.solve(&b),
+            None => m().lu().solve(&b).unwrap_or_else(|| DVector::from_element(n, f64::NAN)),
+        };
+        x.as_slice().to_vec()
+    }
+
+    /// One buffer through an SPD, a non-symmetric, an indefinite, a singular and again
+    /// an SPD matrix: bit for bit the reference each time, the residual small.
+    #[test]
+    fn solve_into_equals_the_allocating_solve() {
+        let spd = [4.0, 1.0, 0.5, 1.0, 3.0, 0.25, 0.5, 0.25, 2.0];
+        let nonsymmetric = [1.0, 2.0, 0.0, -3.0, 1.0, 5.0, 0.5, 0.0, 1.0];
+        let indefinite = [1.0, 2.0, 0.0, 2.0, 1.0, 0.0, 0.0, 0.0, -1.0];
+        let singular = [1.0, 2.0, 3.0, 2.0, 4.0, 6.0, 0.0, 1.0, 1.0];
+        // Cholesky reads the lower triangle only: an upper one unlike it shows a
+        // transposed copy.
+        let lower = [4.0, 9.0, 9.0, 1.0, 3.0, 9.0, 0.5, 0.25, 2.0];
+        let rhs = [1.0, -2.0, 0.7];
+        let mut m = DMatrix::zeros(3, 3);
+        for values in [&spd, &nonsymmetric, &indefinite, &singular, &lower, &spd] {
+            let mut b = DVector::from_column_slice(&rhs);
+            solve_into(&mut m, values, &mut b);
+            let want = reference(values, &rhs);
+            assert_eq!(
+                b.iter().map(|x| x.to_bits()).collect::<Vec<_>>(),
+                want.iter().map(|x| x.to_bits()).collect::<Vec<_>>()
+            );
+            if values == &lower {
+                continue;
+            }
+            if values != &singular {
+                let a = DMatrix::from_row_slice(3, 3, values);
+                assert!((a * &b - DVector::from_column_slice(&rhs)).amax() < 1e-12, "{values:?}");
+            } else {
+                assert!(b.iter().all(|x| x.is_nan()));
+            }
+        }
+    }
 }
