@@ -711,6 +711,20 @@ impl Evaluator {
         exprs: &[Atom],
         inputs: Option<&[(String, Expr)]>,
     ) -> Result<Evaluator, CompileError> {
+        let intermediates: Vec<(String, Expr)> =
+            intermediates.iter().map(|(n, a)| (n.clone(), cas::to_expr(a))).collect();
+        Evaluator::build_on(m, &intermediates, exprs, inputs)
+    }
+
+    /// [`Evaluator::with_inputs`] on intermediates already in [`Expr`] form: for a
+    /// caller compiling several evaluators of one derivation (a simulation), which
+    /// converts them once.
+    pub(crate) fn build_on(
+        m: &Model,
+        intermediates: &[(String, Expr)],
+        exprs: &[Atom],
+        inputs: Option<&[(String, Expr)]>,
+    ) -> Result<Evaluator, CompileError> {
         let layout = Layout::of(m);
         let mut symbols = layout.sources();
         if let Some(given) = inputs {
@@ -719,10 +733,8 @@ impl Evaluator {
                 symbols.insert(u.clone(), Source::Expr(e));
             }
         }
-        let intermediates: Vec<(String, Expr)> =
-            intermediates.iter().map(|(n, a)| (n.clone(), cas::to_expr(a))).collect();
         let exprs: Vec<Expr> = exprs.iter().map(cas::to_expr).collect();
-        let program = Program::compile_on(&intermediates, &exprs, &symbols)?;
+        let program = Program::compile_on(intermediates, &exprs, &symbols)?;
         Ok(Evaluator { layout, program })
     }
 

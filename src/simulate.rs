@@ -272,7 +272,10 @@ impl Simulator {
     pub fn new(d: &Derivation, inputs: &[(String, Expr)]) -> Result<Simulator, CompileError> {
         let model = &d.model;
         let f = model.coordinates.len();
-        let compile = |exprs: &[symbolica::atom::Atom]| Evaluator::with_inputs(d, exprs, Some(inputs));
+        // The intermediates in Expr form once, for every evaluator below.
+        let intermediates: Vec<(String, Expr)> =
+            d.intermediates.iter().map(|(n, a)| (n.clone(), cas::to_expr(a))).collect();
+        let compile = |exprs: &[symbolica::atom::Atom]| Evaluator::build_on(model, &intermediates, exprs, Some(inputs));
         // 2D as q̇·∂D/∂q̇ (equal to 2D for a quadratic Rayleigh function).
         let qd: Vec<String> = model.coordinates.iter().map(|q| Model::velocity(q)).collect();
         let two_d = cas::sum(qd.iter().map(|v| cas::var(v) * cas::d(&d.energies.dissipation, v)).collect());
