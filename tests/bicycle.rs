@@ -427,4 +427,32 @@ fn a_force_at_a_contact_point_does_no_work_on_the_rolling_bicycle() {
         largest_hub = h.iter().zip(&h0).map(|(a, b)| (a - b).abs()).fold(largest_hub, f64::max);
     }
     assert!(largest_hub > 1.0, "the same force at the hub drives the bicycle: {largest_hub}");
+    // Through `simulate`: a time-varying force at the front contact leaves the motion as
+    // it is without it (rolling at 5 m/s with a roll disturbance).
+    let idx = |n: &str| d.model.coordinates.iter().position(|q| q == n).unwrap();
+    let mut z = vec![0.0; 2 * f];
+    let mut given = vec![false; 2 * f];
+    z[f + idx("thR")] = -5.0 / 0.3;
+    z[f + idx("phi")] = 0.3;
+    for n in ["thR", "phi", "delta"] {
+        given[f + idx(n)] = true;
+    }
+    let (initial, _) = eomgen::simulate::consistent_initial(d, &z, &given).unwrap();
+    let run = |inputs: Option<&str>| {
+        let inputs = eomgen::simulate::parse_inputs(&d.model, inputs).unwrap();
+        let o = eomgen::simulate::Options {
+            t_end: 2.0,
+            dt_out: 0.1,
+            rtol: 1e-10,
+            atol: 1e-12,
+            initial: initial.clone(),
+            inputs,
+        };
+        eomgen::simulate::run(d, &o, &mut |_| {}).unwrap_or_else(|e| panic!("{e}"))
+    };
+    let (free, forced) = (run(None), run(Some(r#"{"Fx": "30", "Fy": "20*sin(3*t)", "Fz": "-40"}"#)));
+    assert!(forced.states.last().unwrap()[idx("x")] > 9.0, "it rolls forward");
+    for (a, b) in free.states.iter().flatten().zip(forced.states.iter().flatten()) {
+        assert!((a - b).abs() < 1e-8 * (1.0 + a.abs()), "simulate: {a} without, {b} with the force at the contact");
+    }
 }

@@ -442,19 +442,9 @@ fn nonholonomic_frequency_response_equals_its_second_order_equations() {
 /// 2.49), and the Cardan body of tests/kinematics.rs with a `matrix` frame, both with
 /// springs so that they have an equilibrium.
 fn small_angle_and_matrix_models() -> Vec<(String, Model, &'static str)> {
-    let small = r#"{"name": "small", "coordinates": ["a", "b"], "parameters": {"m": 2, "l": 0.5, "k": 40, "g": 9.81},
-        "frames": {"K": {"rotation": [["x","a"],["y","b"]], "small_angles": true}},
-        "bodies": [{"name": "b", "mass": "m", "position": ["l*b", "-l*a", "-l"], "frame": "K", "inertia": ["0.1","0.2","0.3"]}],
-        "gravity": ["0", "0", "-g"], "potential": ["1/2*k*(a^2 + b^2)"],
-        "linearize": {"point": {"a": "0", "b": "0"}}}"#;
-    let matrix = r#"{"name": "matrix", "coordinates": ["alpha", "z"], "parameters": {"k": 10, "c": 3},
-        "frames": {"K": {"matrix": [["cos(alpha)","-sin(alpha)","0"],["sin(alpha)","cos(alpha)","0"],["0","0","1"]]}},
-        "bodies": [{"name": "b", "mass": "1", "position": ["0.2*cos(alpha)","0.2*sin(alpha)","z"], "frame": "K", "inertia": ["1","2","3"]}],
-        "potential": ["1/2*k*alpha^2 + 1/2*c*z^2"],
-        "linearize": {"point": {"alpha": "0", "z": "0"}}}"#;
     vec![
-        ("small angles".into(), model(small), r#"{"a": 0.1, "b_dot": 0.5}"#),
-        ("matrix frame".into(), model(matrix), r#"{"alpha": 0.2, "z_dot": 0.5}"#),
+        ("small angles".into(), model(SMALL_ANGLES), r#"{"a": 0.1, "b_dot": 0.5}"#),
+        ("matrix frame".into(), model(MATRIX_FRAME), r#"{"alpha": 0.2, "z_dot": 0.5}"#),
     ]
 }
 

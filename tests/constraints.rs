@@ -181,32 +181,10 @@ fn slider_crank_reduced_mass_matrix_is_t_transpose_m_t() {
     }
 }
 
-/// The slider-crank with the single coordinate phi and the loop solved in closed form.
-const SLIDER_CRANK_EXPLICIT: &str = r#"{
-  "name": "slider_crank_explicit",
-  "coordinates": ["phi"],
-  "parameters": {"r": 0.1, "l": 0.3, "m1": 0.5, "m2": 0.8, "m3": 1.2},
-  "inputs": ["M", "F"],
-  "definitions": {"sp": "r*sin(phi)/l", "cp": "sqrt(1 - (r*sin(phi)/l)^2)"},
-  "frames": {
-    "crank": {"rotation": [["z", "phi"]]},
-    "rod": {"matrix": [["cp", "sp", "0"], ["-sp", "cp", "0"], ["0", "0", "1"]]}
-  },
-  "bodies": [
-    {"name": "crank", "mass": "m1", "position": ["r/2*cos(phi)", "r/2*sin(phi)", "0"], "frame": "crank",
-     "inertia": {"rod": {"length": "r", "axis": "x"}}},
-    {"name": "rod", "mass": "m2", "position": ["r*cos(phi) + l/2*cp", "r*sin(phi)/2", "0"], "frame": "rod",
-     "inertia": {"rod": {"length": "l", "axis": "x"}}},
-    {"name": "slider", "mass": "m3", "position": ["r*cos(phi) + l*cp", "0", "0"]}
-  ],
-  "forces": [{"force": ["F", "0", "0"], "point": ["r*cos(phi) + l*cp", "0", "0"]}],
-  "generalized_forces": ["M"]
-}"#;
-
 #[test]
 fn slider_crank_constrained_and_explicit_models_agree() {
     let c = derive(constrained("slider_crank"));
-    let e = derive(model::from_str(SLIDER_CRANK_EXPLICIT).unwrap_or_else(|e| panic!("{e}")));
+    let e = derive(model::from_str(common::SLIDER_CRANK_EXPLICIT).unwrap_or_else(|e| panic!("{e}")));
     let r = reduced(&c);
     let mut rng = Rng::new(13);
     for _ in 0..8 {
@@ -844,7 +822,7 @@ fn slider_crank_constrained_and_explicit_linear_models_agree() {
             "s": "r*cos(Omega*t) + sqrt(l^2 - r^2*sin(Omega*t)^2)"
         }));
     });
-    let mut v: serde_json::Value = serde_json::from_str(SLIDER_CRANK_EXPLICIT).unwrap();
+    let mut v: serde_json::Value = serde_json::from_str(common::SLIDER_CRANK_EXPLICIT).unwrap();
     v["parameters"]["Omega"] = serde_json::json!(3.0);
     v["linearize"] = lin(serde_json::json!({"phi": "Omega*t"}));
     let e = derive(model::from_str(&v.to_string()).unwrap_or_else(|e| panic!("{e}")));

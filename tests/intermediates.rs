@@ -621,33 +621,6 @@ fn small_angle_and_matrix_models() -> Vec<(&'static str, String)> {
         {"force": ["Fx + u", "0", "0"], "point": {"from": "elbow", "in": "K2", "offset": ["0", "0", "c"]}},
         {"force": ["0", "u*theta_dot", "0"], "body": "payload"}
       ]}"#;
-    let slider_crank = r#"{"name": "slider_crank_explicit", "coordinates": ["phi"],
-      "parameters": {"r": 0.1, "l": 0.3, "m1": 0.5, "m2": 0.8, "m3": 1.2},
-      "inputs": ["M", "F"],
-      "definitions": {"sp": "r*sin(phi)/l", "cp": "sqrt(1 - (r*sin(phi)/l)^2)"},
-      "frames": {
-        "crank": {"rotation": [["z", "phi"]]},
-        "rod": {"matrix": [["cp", "sp", "0"], ["-sp", "cp", "0"], ["0", "0", "1"]]}
-      },
-      "bodies": [
-        {"name": "crank", "mass": "m1", "position": ["r/2*cos(phi)", "r/2*sin(phi)", "0"], "frame": "crank",
-         "inertia": {"rod": {"length": "r", "axis": "x"}}},
-        {"name": "rod", "mass": "m2", "position": ["r*cos(phi) + l/2*cp", "r*sin(phi)/2", "0"], "frame": "rod",
-         "inertia": {"rod": {"length": "l", "axis": "x"}}},
-        {"name": "slider", "mass": "m3", "position": ["r*cos(phi) + l*cp", "0", "0"]}
-      ],
-      "forces": [{"force": ["F", "0", "0"], "point": ["r*cos(phi) + l*cp", "0", "0"]}],
-      "generalized_forces": ["M"]}"#;
-    let small = r#"{"name": "small", "coordinates": ["a", "b"], "parameters": {"m": 2, "l": 0.5, "k": 40, "g": 9.81},
-      "frames": {"K": {"rotation": [["x","a"],["y","b"]], "small_angles": true}},
-      "bodies": [{"name": "b", "mass": "m", "position": ["l*b", "-l*a", "-l"], "frame": "K", "inertia": ["0.1","0.2","0.3"]}],
-      "gravity": ["0", "0", "-g"], "potential": ["1/2*k*(a^2 + b^2)"],
-      "linearize": {"point": {"a": "0", "b": "0"}}}"#;
-    let matrix = r#"{"name": "matrix", "coordinates": ["alpha", "z"], "parameters": {"k": 10, "c": 3},
-      "frames": {"K": {"matrix": [["cos(alpha)","-sin(alpha)","0"],["sin(alpha)","cos(alpha)","0"],["0","0","1"]]}},
-      "bodies": [{"name": "b", "mass": "1", "position": ["0.2*cos(alpha)","0.2*sin(alpha)","z"], "frame": "K", "inertia": ["1","2","3"]}],
-      "potential": ["1/2*k*alpha^2 + 1/2*c*z^2"],
-      "linearize": {"point": {"alpha": "0", "z": "0"}}}"#;
     let fuzz = r#"{"name": "a", "coordinates": ["x"], "frames": {"K": {"rotation": [["q", "x"]], "small_angles": true}},
       "bodies": [{"name": "b", "mass": "1", "position": ["x","0","0"], "frame": "K", "inertia": {"cylinder": {"radius": "1", "length": "2"}}}]}"#;
     vec![
@@ -655,9 +628,9 @@ fn small_angle_and_matrix_models() -> Vec<(&'static str, String)> {
         ("kinematics matrix", cardan_matrix.to_string()),
         ("placements frames", frames.to_string()),
         ("placements arm", arm.to_string()),
-        ("constraints slider-crank explicit", slider_crank.to_string()),
-        ("composition small angles", small.to_string()),
-        ("composition matrix frame", matrix.to_string()),
+        ("constraints slider-crank explicit", SLIDER_CRANK_EXPLICIT.to_string()),
+        ("composition small angles", SMALL_ANGLES.to_string()),
+        ("composition matrix frame", MATRIX_FRAME.to_string()),
         ("fuzz small angle about q", fuzz.replace(r#"["q", "x"]"#, r#"["z", "x"]"#)),
         ("small-angle and matrix chain", small_angle_matrix_chain()),
     ]

@@ -262,7 +262,7 @@ fn acceleration_bias(tape: &mut Tape, s: &Symbols, jac: &Matrix, a: &[Atom]) -> 
 }
 
 /// The row order of a partially pivoted elimination of A_d at the reference (else at
-/// the first sample state); errors where A_d is singular at every sample state or at
+/// q = 0, else at the first regular sample state); errors where A_d is singular at every sample state or at
 /// the reference.
 fn numeric_pivots(m: &Model, tape: &Tape, dependent: &[String], a_d: &Matrix) -> Result<Vec<usize>, Vec<Problem>> {
     let k = a_d.len();
@@ -291,7 +291,16 @@ fn numeric_pivots(m: &Model, tape: &Tape, dependent: &[String], a_d: &Matrix) ->
             }
             x
         }
-        None => samples.into_iter().find(regular).expect("a regular sample"),
+        // Without a reference: at q = 0 (where a mechanism is usually written and
+        // started) if A_d is regular there, else at the first regular sample state.
+        None => {
+            let zero = values(&crate::eval::Env::defaults(m));
+            if regular(&zero) {
+                zero
+            } else {
+                samples.into_iter().find(regular).expect("a regular sample")
+            }
+        }
     };
     Ok(pivot_order(at))
 }
